@@ -1,0 +1,26 @@
+#pragma once
+// Every random choice derives from the run's seed through these functions, so a run is a pure
+// function of (setup, seed, fitness values) however its work is spread or interrupted.
+#include <cstdint>
+
+namespace simloid {
+
+// SplitMix64 finalizer: a bijective 64-bit mix with good avalanche.
+constexpr uint64_t MixSeed(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Seed for stream `purpose` (see kSeedPurpose*) of (run seed, generation, index).
+constexpr uint64_t DeriveSeed(uint64_t run_seed, uint64_t generation, uint64_t index,
+                              uint64_t purpose) {
+  return MixSeed(MixSeed(MixSeed(MixSeed(run_seed) ^ generation) ^ index) ^ purpose);
+}
+
+inline constexpr uint64_t kSeedPurposeInit = 1;       // initial population
+inline constexpr uint64_t kSeedPurposeBreed = 2;      // selection, crossover, mutation
+inline constexpr uint64_t kSeedPurposeEpisode = 3;    // episode seed handed to the worker
+
+}  // namespace simloid

@@ -1,0 +1,49 @@
+#pragma once
+// Loading a Setup: built-in defaults, then the file (protobuf text format), then --set
+// overrides, then the range checks declared in proto/setup.proto. Every failure names the file,
+// line and column where there is one, the field path and what was expected.
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "proto/setup.pb.h"
+
+namespace simloid {
+
+// The defaults every setup starts from (common/default_setup.pbtxt, compiled in).
+const Setup& DefaultSetup();
+
+struct SetupSource {
+  // Path of the setup file; empty = defaults only.
+  std::string path;
+  // "field.path=value" overrides, applied in order after the file.
+  std::vector<std::string> overrides;
+};
+
+// Loads, merges and validates. Relative file paths inside the setup (robot.model,
+// controller.keyframe.file, evolution.init.genome_file) are resolved against the setup file's
+// folder when a file exists there, otherwise robot.model against the installed models folder.
+Result<Setup> LoadSetup(const SetupSource& source);
+
+// Parses setup text (as stored in the database or sent over the network) without resolving
+// paths; `origin` names the text in errors. Validates ranges.
+Result<Setup> ParseSetupText(const std::string& text, const std::string& origin);
+
+// Applies one "field.path=value" override. Fails on unknown fields, messages, repeated fields
+// or values of the wrong type, naming the override.
+Status ApplyOverride(Setup& setup, const std::string& assignment);
+
+// Range checks from the (range) options and the cross-field rules (selection <= population,
+// min frequency < max frequency...). `origin` prefixes the messages.
+Status ValidateSetup(const Setup& setup, const std::string& origin);
+
+// Fully resolved setup in text format, every field written (also the defaults).
+std::string SetupToText(const Setup& setup);
+
+// Hex SHA-256-like stable hash of the canonical text, identifying a setup across processes.
+std::string SetupHash(const Setup& setup);
+
+// Folder with the robot models shipped with the source tree (worker/models).
+std::string ModelsDirectory();
+
+}  // namespace simloid
