@@ -1,0 +1,88 @@
+#pragma once
+// The simulated world: ODE world + collision space + floor + one robot built from a URDF model,
+// with AX-12 servo joints and acceleration boards. This is the only layer that includes ode.h.
+//
+// Thread rules: ODE keeps global state (its random generator, used by QuickStep to reorder
+// constraints, is seeded per episode with dRandSetSeed). So at most one World steps at a time
+// per process; evo-worker runs parallel episodes in separate processes.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "common/status.h"
+#include "proto/setup.pb.h"
+#include "worker/sim/robot_model.h"
+
+namespace simloid::sim {
+
+struct ServoInfo {
+  std::string name;       // URDF joint name, e.g. "r_hip_pitch"
+  Eigen::Vector3d axis;   // world axis at the zero pose
+  double lower = 0;       // joint stop, radians
+  double upper = 0;
+};
+
+class World {
+ public:
+  // Builds a fresh world from the setup: robot in the zero pose with its lowest point on the
+  // floor, servos holding zero, ODE's random generator reseeded from episode_seed.
+  static Result<std::unique_ptr<World>> Create(const Setup& setup,
+                                               std::shared_ptr<const RobotModel> model,
+                                               uint64_t episode_seed);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  int num_servos() const;
+  const std::vector<ServoInfo>& servos() const;
+  const std::vector<std::string>& servo_names() const;
+
+  // Target angles in radians, servo order; clamped to the joint stops.
+  void SetTargets(std::span<const double> targets_rad);
+  // Target in AX-12 units (0..1023 over 300 degrees, 512 = 0 rad).
+  void SetTargetUnits(int servo, int units);
+  // Max Torque / Torque Limit registers (0..1023) of one servo.
+  void SetTorqueRegisters(int servo, int max_torque, int torque_limit);
+
+  // One full step: servo PID -> motor velocity and force, friction, collisions and contacts,
+  // world step, sensor update.
+  void Step();
+  // The same bodies, joints and contacts without servo model and sensors: the benchmark's
+  // baseline. Motors keep their last settings.
+  void StepPhysicsOnly();
+
+  double time() const;
+  uint64_t steps() const;
+  // A NaN or absurd state (physics blow-up): the episode ends as "unstable".
+  bool Unstable() const;
+
+  // Readouts as the real robot reports them (table 3.1).
+  double present_position_rad(int servo) const;  // quantized to 1024 steps over 300 degrees
+  int present_position_units(int servo) const;
+  double present_speed_rad_s(int servo) const;
+  double present_load(int servo) const;          // -1..1 of the torque limit
+  // Simulation-only truth.
+  double angle_rad(int servo) const;              // unquantized
+  double target_rad(int servo) const;             // after clamping
+  std::span<const double> accelerometers() const; // 2 per board, -1..1, 1.0 = 11.72 m/s^2
+  int num_accelerometer_boards() const;
+  Eigen::Vector3d hip_position() const;           // pelvis body origin, world frame
+  Eigen::Matrix3d hip_rotation() const;
+  Eigen::Vector3d feet_midpoint() const;          // midpoint of both feet centres
+  bool left_foot_contact() const;
+  bool right_foot_contact() const;
+  Eigen::Vector3d center_of_mass() const;
+  double shoulder_height() const;                 // mean height of the shoulder pitch axes
+
+ private:
+  World();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace simloid::sim
