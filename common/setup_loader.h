@@ -43,7 +43,13 @@ std::string SetupToText(const Setup& setup);
 // Hex SHA-256-like stable hash of the canonical text, identifying a setup across processes.
 std::string SetupHash(const Setup& setup);
 
-// Folder with the robot models shipped with the source tree (worker/models).
+// Folder with the robot models shipped with the source tree (worker/models); the environment
+// variable SIMLOID_MODELS_DIR overrides it for installed copies.
 std::string ModelsDirectory();
+
+// Where to load robot.model from: absolute paths and paths that exist from the working folder
+// as written, any other relative path inside ModelsDirectory(). Setups keep shipped model
+// names relative so the same setup text works on every machine of a cluster.
+std::string ResolveModelPath(const std::string& model);
 
 }  // namespace simloid

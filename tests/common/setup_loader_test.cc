@@ -1,0 +1,130 @@
+#include "common/setup_loader.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+namespace simloid {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SetupLoaderTest : public ::testing::Test {
+ protected:
+  std::string Write(const std::string& name, const std::string& text) {
+    fs::path dir = fs::temp_directory_path() / ("simloid_setup_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    fs::path p = dir / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+};
+
+TEST_F(SetupLoaderTest, DefaultsAreValid) {
+  EXPECT_TRUE(ValidateSetup(DefaultSetup(), "defaults").ok());
+  auto s = LoadSetup({});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->evolution().population(), 50u);
+  EXPECT_DOUBLE_EQ(s->task().init_seconds(), 1.0);
+}
+
+TEST_F(SetupLoaderTest, FileOverridesDefaultsIncludingZero) {
+  auto path = Write("zero.pbtxt", "task { init_seconds: 0 episode_seconds: 3 }\n");
+  auto s = LoadSetup({path, {}});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->task().init_seconds(), 0.0);
+  EXPECT_EQ(s->task().episode_seconds(), 3.0);
+  EXPECT_EQ(s->task().fall_drop_m(), 0.10);  // untouched default survives
+  EXPECT_EQ(s->name(), "zero");              // named after the file
+}
+
+TEST_F(SetupLoaderTest, UnknownFieldNamesFileLineColumnAndPath) {
+  auto path = Write("unknown.pbtxt", "seed: 3\ntask {\n  episode_secs: 10\n}\n");
+  auto s = LoadSetup({path, {}});
+  ASSERT_FALSE(s.ok());
+  const std::string& m = s.error().message;
+  EXPECT_NE(m.find(path + ":3:"), std::string::npos) << m;
+  EXPECT_NE(m.find("task.episode_secs"), std::string::npos) << m;
+  EXPECT_NE(m.find("episode_seconds"), std::string::npos) << m;  // says what was expected
+}
+
+TEST_F(SetupLoaderTest, OutOfRangeValueNamesItsLocation) {
+  auto path = Write("range.pbtxt", "simulation {\n  step_seconds: 0.5\n}\n");
+  auto s = LoadSetup({path, {}});
+  ASSERT_FALSE(s.ok());
+  const std::string& m = s.error().message;
+  EXPECT_NE(m.find(path + ":2:3"), std::string::npos) << m;
+  EXPECT_NE(m.find("simulation.step_seconds"), std::string::npos) << m;
+  EXPECT_NE(m.find("[0.005, 0.02]"), std::string::npos) << m;
+  EXPECT_NE(m.find("got 0.5"), std::string::npos) << m;
+}
+
+TEST_F(SetupLoaderTest, SyntaxErrorIsReported) {
+  auto path = Write("syntax.pbtxt", "task {\n  episode_seconds: ten\n}\n");
+  auto s = LoadSetup({path, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(path + ":2:"), std::string::npos) << s.error().message;
+}
+
+TEST_F(SetupLoaderTest, MissingFile) {
+  auto s = LoadSetup({"/nonexistent/x.pbtxt", {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("/nonexistent/x.pbtxt"), std::string::npos);
+}
+
+TEST_F(SetupLoaderTest, OverridesApplyInOrderAndAreChecked) {
+  auto s = LoadSetup({"", {"seed=7", "task.episode_seconds=10", "evolution.padding=COPY",
+                           "simulation.floor.type=ROUGH", "controller.pose.angles_rad.r_knee=0.5",
+                           "seed=9"}});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->seed(), 9u);
+  EXPECT_EQ(s->task().episode_seconds(), 10.0);
+  EXPECT_EQ(s->evolution().padding(), Evolution::COPY);
+  EXPECT_EQ(s->simulation().floor().type(), Floor::ROUGH);
+  EXPECT_EQ(s->controller().pose().angles_rad().at("r_knee"), 0.5);
+
+  for (const char* bad : {"task.episode_secs=1", "task=1", "seed=abc", "seed=-1",
+                          "evolution.padding=SOMETIMES", "nonsense", "task.type.x=1",
+                          "simulation.step_seconds=1"}) {
+    auto r = LoadSetup({"", {bad}});
+    ASSERT_FALSE(r.ok()) << bad;
+    std::string field = std::string(bad).substr(0, std::string(bad).find('='));
+    EXPECT_NE(r.error().message.find("--set"), std::string::npos) << r.error().message;
+  }
+  auto r = LoadSetup({"", {"simulation.step_seconds=1"}});
+  EXPECT_NE(r.error().message.find("simulation.step_seconds"), std::string::npos);
+}
+
+TEST_F(SetupLoaderTest, CrossFieldRules) {
+  auto r = LoadSetup({"", {"evolution.selection=60"}});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("evolution.selection"), std::string::npos);
+}
+
+TEST_F(SetupLoaderTest, DumpRoundTripsAndHashIsStable) {
+  auto s = LoadSetup({"", {"seed=42", "controller.pose.angles_rad.l_knee=-0.25",
+                           "simulation.cfm=1e-7"}});
+  ASSERT_TRUE(s.ok());
+  std::string text = SetupToText(*s);
+  // Every field is written, defaults too.
+  EXPECT_NE(text.find("init_seconds: 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("bounce: 0"), std::string::npos) << text;
+  auto back = ParseSetupText(text, "dump");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(SetupToText(*back), text);
+  EXPECT_EQ(SetupHash(*back), SetupHash(*s));
+  auto other = LoadSetup({"", {"seed=43"}});
+  EXPECT_NE(SetupHash(*other), SetupHash(*s));
+}
+
+TEST_F(SetupLoaderTest, ShippedModelStaysRelative) {
+  auto s = LoadSetup({});
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->robot().model(), "bioloid.urdf");
+  EXPECT_EQ(ResolveModelPath("bioloid.urdf"), ModelsDirectory() + "/bioloid.urdf");
+}
+
+}  // namespace
+}  // namespace simloid
