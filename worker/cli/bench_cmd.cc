@@ -1,0 +1,108 @@
+// evo-worker bench: the full episode loop (controller, sensors, servo model, physics) against a
+// bare ODE loop over the same bodies, joints and contacts, timed in the same run. Rounds
+// alternate between the two so machine noise hits both alike; the best round of each counts.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "common/json.h"
+#include "common/setup_cli.h"
+#include "common/setup_loader.h"
+#include "simloid/build_info.h"
+#include "worker/cli/command.h"
+#include "worker/episode/episode_runner.h"
+
+namespace simloid::cli {
+namespace {
+
+struct BenchOptions {
+  SetupCli setup;
+  int rounds = 5;
+  int steps = 2000;
+  bool json = false;
+};
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+int RunBench(const BenchOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  // The benchmark holds a pose for as long as it measures; no task may end it early.
+  setup->mutable_task()->set_episode_seconds(1e3);
+  setup->mutable_task()->set_init_seconds(0);
+  setup->mutable_task()->set_fall_drop_m(1.0);
+  setup->mutable_task()->set_wall_limit_seconds(86400);
+  if (setup->task().type() != "stand") setup->mutable_task()->set_type("stand");
+  auto model = RobotModelForSetup(*setup);
+  if (!model) {
+    std::fprintf(stderr, "error: %s\n", model.error().message.c_str());
+    return 2;
+  }
+  std::vector<double> genome;  // pose controller: no genes
+  if (setup->controller().type() != "pose" && setup->controller().type() != "keyframe") {
+    setup->mutable_controller()->set_type("pose");
+  }
+
+  double best_full = 1e300, best_bare = 1e300;
+  for (int round = 0; round < o.rounds; ++round) {
+    auto runner = EpisodeRunner::Create(*setup, genome, setup->seed());
+    if (!runner) {
+      std::fprintf(stderr, "error: %s\n", runner.error().message.c_str());
+      return 2;
+    }
+    double t0 = Now();
+    for (int i = 0; i < o.steps; ++i) (*runner)->Step();
+    best_full = std::min(best_full, Now() - t0);
+
+    auto world = sim::World::Create(*setup, *model, setup->seed());
+    if (!world) {
+      std::fprintf(stderr, "error: %s\n", world.error().message.c_str());
+      return 2;
+    }
+    t0 = Now();
+    for (int i = 0; i < o.steps; ++i) (*world)->StepPhysicsOnly();
+    best_bare = std::min(best_bare, Now() - t0);
+  }
+  double full = o.steps / best_full;
+  double bare = o.steps / best_bare;
+  double rtf = full * setup->simulation().step_seconds();
+  if (o.json) {
+    json::Value v{json::Object{}};
+    v.set("steps_per_second", full);
+    v.set("bare_ode_steps_per_second", bare);
+    v.set("ratio", full / bare);
+    v.set("real_time_factor", rtf);
+    v.set("step_seconds", setup->simulation().step_seconds());
+    v.set("solver", Simulation::Solver_Name(setup->simulation().solver()));
+    v.set("steps_per_round", o.steps);
+    v.set("rounds", o.rounds);
+    v.set("build_id", build::kBuildId);
+    std::cout << json::Dump(v) << "\n";
+  } else {
+    std::printf("full episode loop   %8.0f steps/s (real-time factor %.1f at %.3f s steps)\n", full,
+                rtf, setup->simulation().step_seconds());
+    std::printf("bare ODE loop       %8.0f steps/s\n", bare);
+    std::printf("ratio               %8.3f\n", full / bare);
+    std::printf("solver %s, best of %d rounds of %d steps, build %s\n",
+                Simulation::Solver_Name(setup->simulation().solver()).c_str(), o.rounds, o.steps,
+                build::kBuildId);
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand("bench", "steps per second of the episode loop vs bare ODE");
+  AddSetupOptions(*cmd, opts->setup, /*required=*/false);
+  cmd->add_option("--rounds", opts->rounds, "alternating measurement rounds")->check(CLI::Range(1, 1000));
+  cmd->add_option("--steps", opts->steps, "physics steps per round")->check(CLI::Range(10, 10000000));
+  cmd->add_flag("--json", opts->json, "print the result as JSON");
+  cmd->callback([opts, &action] { action = [opts] { return RunBench(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli

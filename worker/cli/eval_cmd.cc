@@ -1,0 +1,99 @@
+// evo-worker eval: one episode here, no master needed.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "common/genome_file.h"
+#include "common/json.h"
+#include "common/setup_cli.h"
+#include "simloid/build_info.h"
+#include "worker/cli/command.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/episode/episode.h"
+
+namespace simloid::cli {
+namespace {
+
+struct EvalOptions {
+  SetupCli setup;
+  std::string genome_path;
+  std::string trace_path;
+  bool json = false;
+};
+
+// Without --genome the controller's own initial values are played (all zeros for most).
+Result<std::vector<double>> GenomeFor(const Setup& setup, const std::string& path) {
+  if (!path.empty()) return ReadGenomeFile(path);
+  auto layout = GenomeLayoutForSetup(setup);
+  if (!layout) return layout.error();
+  std::vector<double> genome;
+  for (const auto& gene : *layout) genome.push_back(gene.init);
+  return genome;
+}
+
+int RunEval(const EvalOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  auto genome = GenomeFor(*setup, o.genome_path);
+  if (!genome) {
+    std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
+    return 2;
+  }
+  std::ofstream trace;
+  EpisodeOptions options;
+  if (!o.trace_path.empty()) {
+    trace.open(o.trace_path, std::ios::trunc);
+    if (!trace) {
+      std::fprintf(stderr, "error: %s: cannot open trace file for writing\n", o.trace_path.c_str());
+      return 2;
+    }
+    options.trace = &trace;
+  }
+  auto result = RunEpisode(*setup, *genome, setup->seed(), options);
+  if (!result) {
+    std::fprintf(stderr, "error: %s\n", result.error().message.c_str());
+    return 2;
+  }
+  double steps_per_second = result->wall_seconds > 0 ? result->steps / result->wall_seconds : 0;
+  double real_time_factor = result->wall_seconds > 0 ? result->sim_seconds / result->wall_seconds : 0;
+  if (o.json) {
+    json::Value v{json::Object{}};
+    v.set("fitness", result->fitness);
+    v.set("sim_seconds", result->sim_seconds);
+    v.set("steps", result->steps);
+    v.set("aborted", result->aborted);
+    v.set("abort_reason", result->abort_reason);
+    v.set("wall_seconds", result->wall_seconds);
+    v.set("steps_per_second", steps_per_second);
+    v.set("real_time_factor", real_time_factor);
+    v.set("setup", setup->name());
+    v.set("build_id", build::kBuildId);
+    std::cout << json::Dump(v) << "\n";
+  } else {
+    std::printf("setup          %s\n", setup->name().c_str());
+    std::printf("fitness        %.17g\n", result->fitness);
+    std::printf("sim seconds    %.3f\n", result->sim_seconds);
+    std::printf("steps          %llu\n", static_cast<unsigned long long>(result->steps));
+    std::printf("aborted        %s%s%s\n", result->aborted ? "yes (" : "no",
+                result->abort_reason.c_str(), result->aborted ? ")" : "");
+    std::printf("wall seconds   %.3f\n", result->wall_seconds);
+    std::printf("steps/second   %.0f (real-time factor %.1f)\n", steps_per_second,
+                real_time_factor);
+    std::printf("build          %s\n", build::kBuildId);
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand("eval", "run one episode here and print its result");
+  AddSetupOptions(*cmd, opts->setup);
+  cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
+  cmd->add_option("--trace", opts->trace_path, "write one CSV row per physics step to this file");
+  cmd->add_flag("--json", opts->json, "print the result as JSON");
+  cmd->callback([opts, &action] { action = [opts] { return RunEval(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli

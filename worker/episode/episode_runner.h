@@ -1,0 +1,76 @@
+#pragma once
+// The stepping core of an episode, exposed so `evo-worker bench` can time the same loop that
+// RunEpisode runs. Construction does all allocation; Step() is the hot path.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "proto/setup.pb.h"
+#include "worker/controllers/controller.h"
+#include "worker/episode/episode.h"
+#include "worker/sim/world.h"
+#include "worker/tasks/task.h"
+
+namespace simloid {
+
+// The parsed robot model of setup.robot.model, shared between episodes of one process (models
+// are immutable, and parsing the URDF for every episode would be wasted work).
+Result<std::shared_ptr<const sim::RobotModel>> RobotModelForSetup(const Setup& setup);
+
+class EpisodeRunner {
+ public:
+  // REQUIRES: setup.task.type is a physics task (not IsAnalyticTask).
+  static Result<std::unique_ptr<EpisodeRunner>> Create(const Setup& setup,
+                                                       std::span<const double> genome,
+                                                       uint64_t episode_seed);
+
+  // Advances one physics step (init phase or controller phase). Returns false once the episode
+  // is over: time is up, the task aborted it or the physics became unstable.
+  bool Step();
+
+  // Result so far; call after Step() returned false for the final one.
+  EpisodeResult Result() const;
+
+  sim::World& world() { return *world_; }
+  bool in_init_phase() const { return step_ < init_steps_; }
+  std::span<const double> targets() const { return targets_; }
+
+  // Writes the trace header / the current step's row (see EpisodeOptions::trace).
+  void WriteTraceHeader(std::ostream& out) const;
+  void WriteTraceRow(std::ostream& out) const;
+
+ private:
+  EpisodeRunner() = default;
+  TaskObservation Observe() const;
+  void UpdateController();
+
+  Setup setup_;
+  std::shared_ptr<const sim::RobotModel> model_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<Controller> controller_;
+  std::unique_ptr<Task> task_;
+
+  uint64_t step_ = 0;
+  uint64_t init_steps_ = 0;
+  uint64_t total_steps_ = 0;
+  // Controller updates every this many physics steps (1 = every step).
+  uint64_t controller_every_ = 1;
+  double step_seconds_ = 0;
+
+  std::vector<double> start_pose_;
+  std::vector<double> targets_;
+  std::vector<double> positions_;
+  bool done_ = false;
+  bool aborted_ = false;
+  std::string abort_reason_;
+  double fitness_ = 0;
+  std::chrono::steady_clock::time_point wall_start_;
+  double wall_limit_seconds_ = 0;
+};
+
+}  // namespace simloid
