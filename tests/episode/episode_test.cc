@@ -1,0 +1,151 @@
+// Episodes: determinism bit for bit (in one process and across two), the init phase, and each
+// abort rule triggered by a setup built to trigger it.
+#include "worker/episode/episode.h"
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "common/json.h"
+#include "common/setup_loader.h"
+#include "worker/controllers/controller_registry.h"
+
+namespace simloid {
+namespace {
+
+Setup Load(const std::string& file, std::vector<std::string> overrides = {}) {
+  std::string path = file.empty() ? "" : std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + file;
+  auto s = LoadSetup({path, std::move(overrides)});
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+  return s.ok() ? *s : Setup();
+}
+
+std::vector<double> InitGenome(const Setup& setup) {
+  auto layout = GenomeLayoutForSetup(setup);
+  EXPECT_TRUE(layout.ok()) << (layout.ok() ? "" : layout.error().message);
+  std::vector<double> g;
+  if (layout.ok())
+    for (const auto& gene : *layout) g.push_back(gene.init);
+  return g;
+}
+
+// A walking-like genome: every amplitude and phase set, so the whole servo and contact model
+// is exercised.
+std::vector<double> BusyGenome(const Setup& setup) {
+  std::vector<double> g = InitGenome(setup);
+  for (size_t i = 0; i < g.size(); ++i) g[i] = 0.15 * std::sin(1.7 * static_cast<double>(i) + 0.3);
+  return g;
+}
+
+uint64_t Bits(double d) {
+  uint64_t u;
+  std::memcpy(&u, &d, sizeof(u));
+  return u;
+}
+
+TEST(EpisodeTest, SameInputsGiveBitIdenticalTraceAndFitness) {
+  Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=3"});
+  auto genome = BusyGenome(setup);
+  std::ostringstream trace_a, trace_b;
+  auto a = RunEpisode(setup, genome, 11, {&trace_a});
+  auto b = RunEpisode(setup, genome, 11, {&trace_b});
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  EXPECT_EQ(Bits(a->fitness), Bits(b->fitness));
+  EXPECT_EQ(a->steps, b->steps);
+  EXPECT_EQ(trace_a.str(), trace_b.str());
+  EXPECT_GT(a->steps, 100u);
+}
+
+TEST(EpisodeTest, QuickStepIsDeterministicAfterOtherEpisodes) {
+  // QuickStep draws from ODE's global RNG: an episode in between must not change the result.
+  Setup setup = Load("a1-sine-n1.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP"});
+  auto genome = BusyGenome(setup);
+  auto a = RunEpisode(setup, genome, 5);
+  auto other = RunEpisode(setup, genome, 6);
+  auto b = RunEpisode(setup, genome, 5);
+  ASSERT_TRUE(a.ok() && b.ok() && other.ok());
+  EXPECT_EQ(Bits(a->fitness), Bits(b->fitness));
+}
+
+TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
+  std::string cmd = std::string(EVO_WORKER_PATH) + " eval --json --setup " + SIMLOID_SOURCE_DIR +
+                    "/deploy/setups/stand.pbtxt --set task.episode_seconds=2";
+  std::string outputs[2];
+  for (auto& out : outputs) {
+    std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+    ASSERT_NE(p, nullptr);
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
+  }
+  auto a = json::Parse(outputs[0]);
+  auto b = json::Parse(outputs[1]);
+  ASSERT_TRUE(a.ok()) << outputs[0];
+  ASSERT_TRUE(b.ok()) << outputs[1];
+  // JSON numbers are written shortest-round-trip, so equal text means equal bits.
+  EXPECT_EQ(Bits(a->find("fitness")->as_number()), Bits(b->find("fitness")->as_number()));
+  EXPECT_EQ(a->find("steps")->as_number(), b->find("steps")->as_number());
+  Setup setup = Load("stand.pbtxt", {"task.episode_seconds=2"});
+  auto here = RunEpisode(setup, {}, setup.seed());
+  ASSERT_TRUE(here.ok());
+  EXPECT_EQ(Bits(here->fitness), Bits(a->find("fitness")->as_number()));
+}
+
+TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
+  Setup setup = Load("stand.pbtxt", {"task.episode_seconds=5"});
+  auto r = RunEpisode(setup, {}, 1);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_FALSE(r->aborted) << r->abort_reason;
+  EXPECT_NEAR(r->fitness, 5.0, 0.011);
+  EXPECT_EQ(r->steps, 600u);  // 1 s init + 5 s at 0.01 s
+}
+
+TEST(EpisodeTest, LimpServosFall) {
+  Setup setup = Load("stand.pbtxt", {"servo.torque_register=0"});
+  auto r = RunEpisode(setup, {}, 1);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->aborted);
+  EXPECT_EQ(r->abort_reason, "fell");
+  EXPECT_LT(r->fitness, 5.0);
+}
+
+TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
+  // Both hips rolled: the body sways sideways by more than 1 mm, which this setup allows.
+  Setup setup = Load("stand.pbtxt", {"task.type=forward", "task.max_deviation_m=0.001",
+                                     "controller.pose.angles_rad.l_hip_roll=0.2",
+                                     "controller.pose.angles_rad.r_hip_roll=-0.2",
+                                     "controller.pose.angles_rad.l_ankle_roll=-0.2",
+                                     "controller.pose.angles_rad.r_ankle_roll=0.2",
+                                     "task.init_seconds=0", "task.fall_drop_m=1"});
+  auto r = RunEpisode(setup, {}, 1);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->aborted);
+  EXPECT_EQ(r->abort_reason, "off_line");
+}
+
+TEST(EpisodeTest, LeavingTheCircleAborts) {
+  Setup setup = Load("stand.pbtxt", {"task.type=turn", "task.max_deviation_m=0.001",
+                                     "controller.pose.angles_rad.l_hip_roll=0.2",
+                                     "controller.pose.angles_rad.r_hip_roll=-0.2",
+                                     "controller.pose.angles_rad.l_ankle_roll=-0.2",
+                                     "controller.pose.angles_rad.r_ankle_roll=0.2",
+                                     "task.init_seconds=0", "task.fall_drop_m=1"});
+  auto r = RunEpisode(setup, {}, 1);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->aborted);
+  EXPECT_EQ(r->abort_reason, "left_circle");
+}
+
+TEST(EpisodeTest, WrongGenomeSizeIsAnError) {
+  Setup setup = Load("a1-sine-n2.pbtxt");
+  auto r = RunEpisode(setup, std::vector<double>(7, 0.0), 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("51"), std::string::npos) << r.error().message;
+}
+
+}  // namespace
+}  // namespace simloid
