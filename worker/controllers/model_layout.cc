@@ -1,0 +1,31 @@
+// The parts of the registry that need the robot's URDF (simloid_model; still no ODE).
+#include "common/setup_loader.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/sim/robot_model.h"
+
+namespace simloid {
+
+Result<std::vector<std::string>> ServoNamesForSetup(const Setup& setup) {
+  const std::string& model = setup.robot().model();
+  if (model.empty()) return MakeError("robot.model: expected the path of a URDF file");
+  auto robot = sim::LoadRobotModel(ResolveModelPath(model));
+  if (!robot.ok()) return robot.error();
+  std::vector<std::string> names;
+  for (const sim::Servo& s : (*robot)->servos()) names.push_back(s.name);
+  return names;
+}
+
+Result<std::vector<GeneSpec>> GenomeLayoutForSetup(const Setup& setup) {
+  auto names = ServoNamesForSetup(setup);
+  if (!names.ok()) return names.error();
+  return DescribeGenome(setup, *names);
+}
+
+Result<std::vector<double>> LiftGenome(const Setup& to, uint32_t from_harmonics,
+                                       std::span<const double> genome) {
+  auto names = ServoNamesForSetup(to);
+  if (!names.ok()) return names.error();
+  return LiftGenome(to, from_harmonics, genome, *names);
+}
+
+}  // namespace simloid

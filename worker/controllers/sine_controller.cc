@@ -1,0 +1,132 @@
+#include "worker/controllers/sine_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+
+#include "worker/controllers/servo_groups.h"
+
+namespace simloid {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+class SineController : public Controller {
+ public:
+  SineController(std::vector<JointFunction> functions, int harmonics, double frequency_hz,
+                 std::span<const double> coefficients, size_t num_servos)
+      : functions_(std::move(functions)),
+        harmonics_(harmonics),
+        frequency_hz_(frequency_hz),
+        coefficients_(coefficients.begin(), coefficients.end()),
+        num_servos_(num_servos) {}
+
+  void Compute(const ControllerInputs& inputs, std::span<double> targets) override {
+    if (targets.size() != num_servos_) std::abort();  // broken REQUIRES of Controller::Compute
+    const double tp = inputs.time * frequency_hz_ * 2 * kPi;
+    const size_t stride = 1 + 2 * harmonics_;
+    std::fill(targets.begin(), targets.end(), 0.0);
+    for (size_t f = 0; f < functions_.size(); ++f) {
+      const double* c = &coefficients_[f * stride];
+      targets[functions_[f].primary] = Series(c, tp, 0.0);
+      if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Series(c, tp, kPi);
+    }
+  }
+
+ private:
+  // Terms with a zero amplitude are skipped, not added as 0 * sin(...): a lifted genome's new
+  // terms then change no bit of the result (adding +0.0 would turn a -0.0 into +0.0).
+  double Series(const double* c, double tp, double phase_offset) const {
+    double value = c[0];
+    for (int n = 1; n <= harmonics_; ++n) {
+      const double amplitude = c[2 * n - 1];
+      if (amplitude == 0.0) continue;
+      value += amplitude * std::sin(n * tp + (c[2 * n] + phase_offset));
+    }
+    return value;
+  }
+
+  std::vector<JointFunction> functions_;
+  int harmonics_;
+  double frequency_hz_;
+  std::vector<double> coefficients_;  // per function: a0, a1, b1, ..., aN, bN
+  size_t num_servos_;
+};
+
+}  // namespace
+
+double SineFrequencyHz(const SineParams& params, double gene) {
+  const double g = std::clamp(gene, -kPi, kPi);
+  const double fraction = (g + kPi) / (2 * kPi);
+  return params.min_frequency_hz() *
+         std::pow(params.max_frequency_hz() / params.min_frequency_hz(), fraction);
+}
+
+std::vector<GeneSpec> DescribeSineGenome(const SineParams& params,
+                                         std::span<const std::string> servo_names) {
+  std::vector<GeneSpec> genes;
+  genes.push_back({"frequency", -kPi, kPi, 0.0});
+  for (const JointFunction& f : GroupServos(servo_names, params.symmetric())) {
+    genes.push_back({f.name + ".a0", -kPi, kPi, 0.0});
+    for (uint32_t n = 1; n <= params.harmonics(); ++n) {
+      genes.push_back({f.name + ".a" + std::to_string(n), -kPi, kPi, 0.0});
+      genes.push_back({f.name + ".b" + std::to_string(n), -kPi, kPi, 0.0});
+    }
+  }
+  return genes;
+}
+
+Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& params,
+                                                         std::span<const std::string> servo_names,
+                                                         std::span<const double> genome) {
+  if (!(params.min_frequency_hz() > 0) ||
+      !(params.min_frequency_hz() < params.max_frequency_hz())) {
+    return MakeError("controller.sine: expected 0 < min_frequency_hz < max_frequency_hz, got " +
+                     std::to_string(params.min_frequency_hz()) + " and " +
+                     std::to_string(params.max_frequency_hz()));
+  }
+  const size_t expected = DescribeSineGenome(params, servo_names).size();
+  if (genome.size() != expected) {
+    return MakeError("sine controller (harmonics " + std::to_string(params.harmonics()) +
+                     (params.symmetric() ? ", symmetric" : "") + ", " +
+                     std::to_string(servo_names.size()) + " servos): expected " +
+                     std::to_string(expected) + " genes, got " + std::to_string(genome.size()));
+  }
+  for (size_t i = 0; i < genome.size(); ++i) {
+    if (!std::isfinite(genome[i]))
+      return MakeError("sine controller: gene " + std::to_string(i) + " is not finite");
+  }
+  return std::unique_ptr<Controller>(new SineController(
+      GroupServos(servo_names, params.symmetric()), static_cast<int>(params.harmonics()),
+      SineFrequencyHz(params, genome[0]), genome.subspan(1), servo_names.size()));
+}
+
+Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t from_harmonics,
+                                           std::span<const std::string> servo_names,
+                                           std::span<const double> genome) {
+  const uint32_t to_harmonics = params.harmonics();
+  if (from_harmonics > to_harmonics) {
+    return MakeError("cannot lift a sine genome from " + std::to_string(from_harmonics) +
+                     " to fewer harmonics (" + std::to_string(to_harmonics) + ")");
+  }
+  SineParams from = params;
+  from.set_harmonics(from_harmonics);
+  const size_t expected = DescribeSineGenome(from, servo_names).size();
+  if (genome.size() != expected) {
+    return MakeError("lifting a sine genome of " + std::to_string(from_harmonics) +
+                     " harmonics: expected " + std::to_string(expected) + " genes, got " +
+                     std::to_string(genome.size()));
+  }
+  const size_t functions = GroupServos(servo_names, params.symmetric()).size();
+  const size_t from_stride = 1 + 2 * from_harmonics, to_stride = 1 + 2 * to_harmonics;
+  std::vector<double> lifted(1 + functions * to_stride, 0.0);
+  lifted[0] = genome[0];
+  for (size_t f = 0; f < functions; ++f) {
+    std::copy_n(genome.begin() + 1 + f * from_stride, from_stride,
+                lifted.begin() + 1 + f * to_stride);
+  }
+  return lifted;
+}
+
+}  // namespace simloid

@@ -1,0 +1,113 @@
+#include "worker/tasks/locomotion_tasks.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace simloid {
+namespace {
+
+// Horizontal unit vector of `v`; falls back to world x for a vertical or zero axis, so a robot
+// that starts lying on its face still gets a well-defined line instead of NaNs.
+Eigen::Vector2d Horizontal(const Eigen::Vector3d& v) {
+  Eigen::Vector2d h(v.x(), v.y());
+  const double n = h.norm();
+  return n > 1e-12 ? Eigen::Vector2d(h / n) : Eigen::Vector2d(1, 0);
+}
+
+Eigen::Vector2d Xy(const Eigen::Vector3d& v) { return {v.x(), v.y()}; }
+
+// Angle difference wrapped to [-pi, pi).
+double WrapAngle(double a) {
+  constexpr double kTwoPi = 2 * std::numbers::pi;
+  a = std::fmod(a + std::numbers::pi, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a - std::numbers::pi;
+}
+
+// Every physics task shares the fall rule (§4.2.3: hip z fall_drop_m below its start).
+class FallingTask : public Task {
+ public:
+  explicit FallingTask(const TaskParams& params) : params_(params) {}
+  void Begin(const TaskObservation& start) override {
+    start_ = start;
+    OnBegin(start);
+  }
+  std::optional<std::string> Check(const TaskObservation& now) override {
+    if (now.hip.z() < start_.hip.z() - params_.fall_drop_m()) return std::string("fell");
+    return OnCheck(now);
+  }
+
+ protected:
+  virtual void OnBegin(const TaskObservation&) {}
+  virtual std::optional<std::string> OnCheck(const TaskObservation&) { return std::nullopt; }
+  const TaskParams params_;
+  TaskObservation start_;
+};
+
+class StandTask : public FallingTask {
+ public:
+  using FallingTask::FallingTask;
+  double Fitness(const TaskObservation& now) const override { return now.time - start_.time; }
+};
+
+class LineTask : public FallingTask {
+ public:
+  LineTask(const TaskParams& params, bool right) : FallingTask(params), right_(right) {}
+  double Fitness(const TaskObservation& now) const override {
+    return (Xy(now.feet_midpoint) - Xy(start_.feet_midpoint)).dot(direction_);
+  }
+
+ private:
+  void OnBegin(const TaskObservation& start) override {
+    direction_ = Horizontal(right_ ? start.right_axis : start.forward_axis);
+  }
+  std::optional<std::string> OnCheck(const TaskObservation& now) override {
+    const Eigen::Vector2d d = Xy(now.hip) - Xy(start_.hip);
+    // Perpendicular distance: the 2-D cross product with the unit direction.
+    const double off = std::abs(d.x() * direction_.y() - d.y() * direction_.x());
+    if (off > params_.max_deviation_m()) return std::string("off_line");
+    return std::nullopt;
+  }
+
+  bool right_;
+  Eigen::Vector2d direction_{1, 0};
+};
+
+class TurnTask : public FallingTask {
+ public:
+  using FallingTask::FallingTask;
+  double Fitness(const TaskObservation& now) const override {
+    return std::abs(turned_ + WrapAngle(now.hip_yaw - last_yaw_)) * 180.0 / std::numbers::pi;
+  }
+
+ private:
+  void OnBegin(const TaskObservation& start) override {
+    turned_ = 0;
+    last_yaw_ = start.hip_yaw;
+  }
+  // Yaw is unwrapped here, every physics step: the hip turns far less than half a turn per step.
+  std::optional<std::string> OnCheck(const TaskObservation& now) override {
+    turned_ += WrapAngle(now.hip_yaw - last_yaw_);
+    last_yaw_ = now.hip_yaw;
+    if ((Xy(now.hip) - Xy(start_.hip)).norm() > params_.max_deviation_m())
+      return std::string("left_circle");
+    return std::nullopt;
+  }
+
+  double turned_ = 0;  // radians, signed
+  double last_yaw_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Task> MakeStandTask(const TaskParams& params) {
+  return std::make_unique<StandTask>(params);
+}
+std::unique_ptr<Task> MakeLineTask(const TaskParams& params, bool right) {
+  return std::make_unique<LineTask>(params, right);
+}
+std::unique_ptr<Task> MakeTurnTask(const TaskParams& params) {
+  return std::make_unique<TurnTask>(params);
+}
+
+}  // namespace simloid
