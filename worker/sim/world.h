@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -78,6 +79,26 @@ class World {
   bool right_foot_contact() const;
   Eigen::Vector3d center_of_mass() const;
   double shoulder_height() const;                 // mean height of the shoulder pitch axes
+
+  // Inspection (tests, tools). Link poses come from their (possibly welded) ODE body.
+  const RobotModel& model() const;
+  int num_bodies() const;                         // ODE bodies after welding
+  int num_geoms() const;                          // robot geoms (floor excluded)
+  Eigen::Isometry3d link_pose(int link) const;    // link frame in the world
+  int servo_index(std::string_view name) const;   // -1 when absent
+  double motor_torque_limit(int servo) const;     // N·m after both torque registers
+  // Every body's position, quaternion, linear and angular velocity (13 doubles per body), in
+  // body order: the determinism tests compare these bits.
+  std::vector<double> StateVector() const;
+  // The rough floor's obstacles (empty on a flat floor), in creation order.
+  struct FloorBox {
+    Eigen::Vector3d center;
+    Eigen::Vector3d size;
+    double yaw = 0;
+  };
+  const std::vector<FloorBox>& floor_boxes() const;
+  // Contact joints created in the last step (robot against floor and obstacles).
+  int num_contacts() const;
 
  private:
   World();

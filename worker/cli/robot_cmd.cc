@@ -1,0 +1,153 @@
+// evo-worker robot: what a robot model file contains, as the simulator will build it.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "common/json.h"
+#include "common/setup_loader.h"
+#include "worker/cli/command.h"
+#include "worker/sim/robot_model.h"
+
+namespace simloid::cli {
+namespace {
+
+struct RobotOptions {
+  std::string model;
+  bool json = false;
+};
+
+const char* ShapeName(sim::Shape::Type t) {
+  switch (t) {
+    case sim::Shape::Type::kBox:
+      return "box";
+    case sim::Shape::Type::kCylinder:
+      return "cylinder";
+    case sim::Shape::Type::kSphere:
+      return "sphere";
+  }
+  return "?";
+}
+
+json::Value Vec(const Eigen::Vector3d& v) { return json::Array{v.x(), v.y(), v.z()}; }
+
+int RunRobot(const RobotOptions& o) {
+  // The default is the model the default setup simulates, found the way setups find it.
+  const std::string path =
+      ResolveModelPath(o.model.empty() ? DefaultSetup().robot().model() : o.model);
+  auto loaded = sim::LoadRobotModel(path);
+  if (!loaded) {
+    std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
+    return 2;
+  }
+  const sim::RobotModel& m = **loaded;
+  // Positions are those of the standing zero pose: the lowest point on z = 0.
+  const auto poses = m.StandingZeroPose();
+  const Eigen::Vector3d com = m.CenterOfMass(poses);
+  const double shoulder = m.ShoulderHeight();
+
+  json::Array bodies, geoms, servos, boards;
+  for (size_t l = 0; l < m.links().size(); ++l) {
+    const sim::Link& link = m.links()[l];
+    if (link.mass <= 0) continue;
+    json::Value b{json::Object{}};
+    b.set("name", link.name);
+    b.set("mass_kg", link.mass);
+    b.set("com_m", Vec(poses[l] * link.com));
+    b.set("geoms", static_cast<int>(link.collisions.size()));
+    bodies.push_back(std::move(b));
+    for (const sim::Shape& s : link.collisions) {
+      json::Value g{json::Object{}};
+      g.set("link", link.name);
+      g.set("type", ShapeName(s.type));
+      if (s.type == sim::Shape::Type::kBox) g.set("size_m", Vec(s.size));
+      if (s.type != sim::Shape::Type::kBox) g.set("radius_m", s.radius);
+      if (s.type == sim::Shape::Type::kCylinder) g.set("length_m", s.length);
+      g.set("center_m", Vec(poses[l] * s.origin.translation()));
+      geoms.push_back(std::move(g));
+    }
+  }
+  for (const sim::Servo& s : m.servos()) {
+    const sim::Joint& j = m.joints()[s.joint];
+    json::Value v{json::Object{}};
+    v.set("name", s.name);
+    v.set("axis", Vec(poses[j.child].linear() * s.axis));
+    v.set("lower", s.lower);
+    v.set("upper", s.upper);
+    v.set("parent", m.links()[j.parent].name);
+    v.set("child", m.links()[j.child].name);
+    servos.push_back(std::move(v));
+  }
+  for (const sim::AccelBoard& b : m.accelerometers()) {
+    json::Value v{json::Object{}};
+    v.set("name", b.name);
+    v.set("position_m", Vec(poses[b.link].translation()));
+    v.set("x_axis", Vec(poses[b.link].linear().col(0)));
+    v.set("y_axis", Vec(poses[b.link].linear().col(1)));
+    boards.push_back(std::move(v));
+  }
+
+  if (o.json) {
+    json::Value v{json::Object{}};
+    v.set("model", path);
+    v.set("bodies", std::move(bodies));
+    v.set("geoms", std::move(geoms));
+    v.set("servos", std::move(servos));
+    v.set("accelerometers", std::move(boards));
+    v.set("mass_kg", m.total_mass());
+    v.set("shoulder_height_m", shoulder);  // null when the model has no shoulders
+    v.set("com_m", Vec(com));
+    std::cout << json::Dump(v) << "\n";
+    return 0;
+  }
+
+  std::printf("model  %s (%s)\n", path.c_str(), m.name().c_str());
+  std::printf("\nbodies (%zu links with mass)\n", bodies.size());
+  for (const auto& b : bodies) {
+    std::printf("  %-22s %8.4f kg  %d geoms\n", b.find("name")->as_string().c_str(),
+                b.find("mass_kg")->as_number(), static_cast<int>(b.find("geoms")->as_number()));
+  }
+  std::printf("\ngeoms  %zu (", geoms.size());
+  int boxes = 0, cylinders = 0, spheres = 0;
+  for (const auto& g : geoms) {
+    const std::string& t = g.find("type")->as_string();
+    boxes += t == "box";
+    cylinders += t == "cylinder";
+    spheres += t == "sphere";
+  }
+  std::printf("%d boxes, %d cylinders, %d spheres)\n", boxes, cylinders, spheres);
+  std::printf("\nservos (%d, index = AX-12 id - 1 for the Bioloid)\n", m.num_servos());
+  int index = 0;
+  for (const sim::Servo& s : m.servos()) {
+    const Eigen::Vector3d a = poses[m.joints()[s.joint].child].linear() * s.axis;
+    std::printf("  %2d %-18s axis (%5.2f %5.2f %5.2f)  [%+.3f, %+.3f] rad\n", index++,
+                s.name.c_str(), a.x(), a.y(), a.z(), s.lower, s.upper);
+  }
+  std::printf("\naccelerometers (%zu boards, 2 axes each)\n", m.accelerometers().size());
+  for (const sim::AccelBoard& b : m.accelerometers()) {
+    const Eigen::Vector3d p = poses[b.link].translation();
+    std::printf("  %-18s at (%.4f %.4f %.4f) m\n", b.name.c_str(), p.x(), p.y(), p.z());
+  }
+  std::printf("\nmass             %.4f kg\n", m.total_mass());
+  if (std::isnan(shoulder)) {
+    std::printf("shoulder height  n/a (no l_/r_shoulder_pitch joints)\n");
+  } else {
+    std::printf("shoulder height  %.4f m\n", shoulder);
+  }
+  std::printf("centre of mass   (%.4f %.4f %.4f) m, zero pose standing\n", com.x(), com.y(),
+              com.z());
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<RobotOptions>();
+  CLI::App* cmd = app.add_subcommand("robot", "describe a robot model (URDF) as it is simulated");
+  cmd->add_option("--model", opts->model,
+                  "URDF file (default: the default setup's robot.model, bioloid.urdf)");
+  cmd->add_flag("--json", opts->json, "print the description as JSON");
+  cmd->callback([opts, &action] { action = [opts] { return RunRobot(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli

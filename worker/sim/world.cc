@@ -1,0 +1,668 @@
+#include "worker/sim/world.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <numbers>
+
+#include <ode/ode.h>
+
+#include "common/seeds.h"
+#include "worker/sim/ax12.h"
+
+namespace simloid::sim {
+namespace {
+
+// Contact points per colliding geom pair: a box on a plane needs its 4 corners to rest flat;
+// more only lengthens the LCP that dWorldStep solves every step.
+constexpr int kMaxContactsPerPair = 4;
+// Collision categories: the robot collides with the environment only. Self-collision is off:
+// neighbouring Bioloid boxes overlap at every servo by construction (the Type A geometry), and
+// the thesis's experiments never rely on limbs touching.
+constexpr unsigned long kRobotCategory = 1;
+constexpr unsigned long kEnvironmentCategory = 2;
+// Contacts may sink this far before they push back: removes the jitter of contacts that
+// appear and vanish every step on a resting sole. Half a millimetre is invisible in the hip.
+constexpr double kContactSurfaceLayer = 0.0005;
+// A body faster than this has blown up; the episode ends as "unstable" (GUIDE habit 4).
+constexpr double kAbsurdSpeed = 1000;          // m/s
+constexpr double kAbsurdAngularSpeed = 1.0e4;  // rad/s
+// Rough floor: obstacles keep clear of the robot's start so it starts standing on the plane.
+constexpr double kRoughStartClearance = 0.15;  // m, around the origin
+constexpr int kRoughPlacementTries = 100;
+
+std::once_flag g_ode_init;
+
+Eigen::Vector3d ToEigen(const dReal* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+Eigen::Matrix3d RotationFromOde(const dReal* r) {
+  Eigen::Matrix3d m;
+  m << r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10];
+  return m;
+}
+
+void RotationToOde(const Eigen::Matrix3d& m, dMatrix3 r) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r[i * 4 + j] = m(i, j);
+    r[i * 4 + 3] = 0;
+  }
+}
+
+// SplitMix64 stream: the same obstacles for a rough_seed on every platform and library
+// (std:: distributions are implementation-defined).
+class SeededStream {
+ public:
+  explicit SeededStream(uint64_t seed) : state_(seed) {}
+  double Uniform(double lo, double hi) {
+    state_ += 0x9e3779b97f4a7c15ULL;
+    const uint64_t bits = MixSeed(state_);
+    return lo + (hi - lo) * static_cast<double>(bits >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  uint64_t state_;
+};
+
+}  // namespace
+
+struct World::Impl {
+  struct ServoRec {
+    dJointID hinge = nullptr;
+    dJointID friction = nullptr;   // amotor: velocity 0, force bound friction * |omega|
+    dBodyID child = nullptr;
+    double lower = 0, upper = 0;
+    double target = 0;
+    double integral = 0;
+    double prev_error = 0;
+    bool has_prev_error = false;
+    int max_torque_register = 1023;
+    int torque_register = 1023;
+    double fmax = 0;
+  };
+  struct BoardRec {
+    int body = -1;
+    Eigen::Vector3d offset;        // board origin in the body frame
+    Eigen::Matrix3d axes;          // board axes in the body frame
+    Eigen::Vector3d prev_velocity = Eigen::Vector3d::Zero();
+  };
+
+  std::shared_ptr<const RobotModel> model;
+  Setup setup;
+  double dt = 0.01;
+  bool quickstep = false;
+  double gravity = 9.81;
+  double kp = 0, ki = 0, kd = 0, vmax = 0, friction = 0, half_backlash = 0, stall = 0;
+
+  dWorldID world = nullptr;
+  dSpaceID space = nullptr;
+  dJointGroupID contact_group = nullptr;
+  dSurfaceParameters surface{};
+
+  std::vector<dBodyID> bodies;
+  std::vector<double> body_mass;
+  std::vector<int> link_body;                  // -1: the world link
+  std::vector<Eigen::Isometry3d> link_in_body;
+  std::vector<dGeomID> robot_geoms;
+  std::vector<dGeomID> env_geoms;
+  std::vector<FloorBox> floor_boxes;
+  std::vector<dJointID> fixed_joints;
+  std::vector<ServoRec> servos;
+  std::vector<dJointFeedback> feedback;        // sized once: ODE keeps pointers into it
+  std::vector<ServoInfo> servo_info;
+  std::vector<std::string> servo_names;
+  std::vector<BoardRec> boards;
+  std::vector<double> accel;
+  int hip_link = -1;
+  int l_foot = -1, r_foot = -1;
+  int l_shoulder = -1, r_shoulder = -1;        // servo indices
+  double total_mass = 0;
+
+  std::array<dContact, kMaxContactsPerPair> contact_buffer{};
+  int contacts_this_step = 0;
+  bool left_contact = false, right_contact = false;
+
+  double time = 0;
+  uint64_t steps = 0;
+
+  ~Impl() {
+    if (contact_group) dJointGroupDestroy(contact_group);
+    if (space) dSpaceDestroy(space);  // destroys its geoms (cleanup mode on)
+    if (world) dWorldDestroy(world);  // destroys bodies and joints
+  }
+
+  int LinkOfGeom(dGeomID g) const {
+    return static_cast<int>(reinterpret_cast<intptr_t>(dGeomGetData(g))) - 1;
+  }
+
+  static void NearCallback(void* data, dGeomID a, dGeomID b) {
+    auto* w = static_cast<Impl*>(data);
+    const int n = dCollide(a, b, kMaxContactsPerPair, &w->contact_buffer[0].geom,
+                           sizeof(dContact));
+    if (n <= 0) return;
+    dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
+    for (int i = 0; i < n; ++i) {
+      w->contact_buffer[i].surface = w->surface;
+      dJointID c = dJointCreateContact(w->world, w->contact_group, &w->contact_buffer[i]);
+      dJointAttach(c, ba, bb);
+    }
+    w->contacts_this_step += n;
+    for (int link : {w->LinkOfGeom(a), w->LinkOfGeom(b)}) {
+      if (link < 0) continue;
+      if (link == w->l_foot) w->left_contact = true;
+      if (link == w->r_foot) w->right_contact = true;
+    }
+  }
+
+  void Collide() {
+    contacts_this_step = 0;
+    left_contact = right_contact = false;
+    dSpaceCollide(space, this, &NearCallback);
+  }
+
+  void PhysicsStep() {
+    if (quickstep) {
+      dWorldQuickStep(world, dt);
+    } else {
+      dWorldStep(world, dt);
+    }
+    dJointGroupEmpty(contact_group);
+    time += dt;
+    ++steps;
+  }
+
+  // AX-12 model, §3.3.1: PID on the angle -> target velocity of a force-limited motor.
+  void ServoControl() {
+    for (ServoRec& s : servos) {
+      const double angle = dJointGetHingeAngle(s.hinge);
+      const double rate = dJointGetHingeAngleRate(s.hinge);
+      double e = s.target - angle;
+      // Backlash as a dead band: the gears only engage once the error exceeds half the play.
+      if (half_backlash > 0) e = std::abs(e) <= half_backlash ? 0 : e - std::copysign(half_backlash, e);
+      s.integral += e * dt;
+      if (ki > 0) s.integral = std::clamp(s.integral, -vmax / ki, vmax / ki);  // anti-windup
+      const double de = s.has_prev_error ? (e - s.prev_error) / dt : 0;
+      s.prev_error = e;
+      s.has_prev_error = true;
+      double v = kp * e + ki * s.integral + kd * de;
+      v = std::clamp(v, -vmax, vmax);
+      // Never aim past the target within one step: with kp * dt > 1 a velocity servo rings.
+      const double reach = std::abs(e) / dt;
+      if (v * e > 0 && std::abs(v) > reach) v = std::copysign(reach, v);
+      dJointSetHingeParam(s.hinge, dParamVel, v);
+      // Gear friction, implicit: a velocity-0 constraint whose force cannot exceed the linear
+      // friction torque at the present speed. It can only remove energy, unlike an explicit
+      // torque -b*omega, which overshoots at 0.01 s steps and pumped energy into the model.
+      if (s.friction) dJointSetAMotorParam(s.friction, dParamFMax, friction * std::abs(rate));
+    }
+  }
+
+  void UpdateAccelerometers() {
+    const Eigen::Vector3d g(0, 0, -gravity);
+    for (size_t i = 0; i < boards.size(); ++i) {
+      BoardRec& b = boards[i];
+      dBodyID body = bodies[b.body];
+      const Eigen::Matrix3d r = RotationFromOde(dBodyGetRotation(body));
+      const Eigen::Vector3d w = ToEigen(dBodyGetAngularVel(body));
+      const Eigen::Vector3d v = ToEigen(dBodyGetLinearVel(body)) + w.cross(r * b.offset);
+      // Proper acceleration (what an accelerometer feels): kinematic minus gravity.
+      const Eigen::Vector3d a = (v - b.prev_velocity) / dt - g;
+      b.prev_velocity = v;
+      const Eigen::Matrix3d axes = r * b.axes;
+      accel[2 * i] = std::clamp(a.dot(axes.col(0)) / kAccelFullScale, -1.0, 1.0);
+      accel[2 * i + 1] = std::clamp(a.dot(axes.col(1)) / kAccelFullScale, -1.0, 1.0);
+    }
+  }
+
+  Eigen::Isometry3d BodyPose(int b) const {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = RotationFromOde(dBodyGetRotation(bodies[b]));
+    t.translation() = ToEigen(dBodyGetPosition(bodies[b]));
+    return t;
+  }
+
+  Eigen::Isometry3d LinkPose(int link) const {
+    if (link_body[link] < 0) return Eigen::Isometry3d::Identity();
+    return BodyPose(link_body[link]) * link_in_body[link];
+  }
+
+  void BuildFloor();
+  Status BuildRobot();
+};
+
+void World::Impl::BuildFloor() {
+  const Floor& f = setup.simulation().floor();
+  dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
+  env_geoms.push_back(plane);
+  if (f.type() == Floor::ROUGH) {
+    SeededStream rng(f.rough_seed());
+    const double extent = f.rough_extent_m();
+    for (uint32_t i = 0; i < f.rough_obstacles(); ++i) {
+      FloorBox box;
+      box.size = Eigen::Vector3d(rng.Uniform(0.25, 1.0) * f.rough_max_size_m(),
+                                 rng.Uniform(0.25, 1.0) * f.rough_max_size_m(),
+                                 rng.Uniform(0.1, 1.0) * f.rough_max_height_m());
+      box.yaw = rng.Uniform(0, std::numbers::pi / 2);
+      const double keep_out = kRoughStartClearance + 0.5 * box.size.head<2>().norm();
+      for (int t = 0; t < kRoughPlacementTries; ++t) {
+        box.center = Eigen::Vector3d(rng.Uniform(-extent, extent), rng.Uniform(-extent, extent),
+                                     0.5 * box.size.z());
+        if (box.center.head<2>().norm() > keep_out) break;
+      }
+      if (box.size.z() <= 0) continue;
+      dGeomID g = dCreateBox(space, box.size.x(), box.size.y(), box.size.z());
+      dGeomSetPosition(g, box.center.x(), box.center.y(), box.center.z());
+      dMatrix3 r;
+      dRFromAxisAndAngle(r, 0, 0, 1, box.yaw);
+      dGeomSetRotation(g, r);
+      env_geoms.push_back(g);
+      floor_boxes.push_back(box);
+    }
+  }
+  for (dGeomID g : env_geoms) {
+    dGeomSetCategoryBits(g, kEnvironmentCategory);
+    dGeomSetCollideBits(g, kRobotCategory);
+    dGeomSetData(g, nullptr);
+  }
+}
+
+Status World::Impl::BuildRobot() {
+  const RobotModel& m = *model;
+  const auto& links = m.links();
+  const auto& joints = m.joints();
+  const auto poses = m.StandingZeroPose();
+  const bool weld = setup.robot().weld_fixed_links();
+
+  // Group links into ODE bodies: a fixed child joins its parent's body when welding.
+  link_body.assign(links.size(), -1);
+  std::vector<std::vector<int>> groups;
+  for (int l : m.link_order()) {
+    if (links[l].is_world) continue;
+    const int pj = links[l].parent_joint;
+    if (weld && pj >= 0 && joints[pj].type == Joint::Type::kFixed &&
+        !links[joints[pj].parent].is_world) {
+      link_body[l] = link_body[joints[pj].parent];
+      groups[link_body[l]].push_back(l);
+    } else {
+      link_body[l] = static_cast<int>(groups.size());
+      groups.push_back({l});
+    }
+  }
+
+  // Each body's frame: origin at the group's centre of mass (ODE requires it), axes of the
+  // group's first link. Mass and inertia are summed in the world frame, then rotated in.
+  link_in_body.assign(links.size(), Eigen::Isometry3d::Identity());
+  for (const auto& group : groups) {
+    double mass = 0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    for (int l : group) {
+      mass += links[l].mass;
+      com += links[l].mass * (poses[l] * links[l].com);
+    }
+    com /= mass;
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+    for (int l : group) {
+      const Eigen::Matrix3d r = poses[l].linear();
+      const Eigen::Vector3d d = poses[l] * links[l].com - com;
+      inertia += r * links[l].inertia * r.transpose() +
+                 links[l].mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+    }
+    Eigen::Isometry3d body_pose = Eigen::Isometry3d::Identity();
+    body_pose.linear() = poses[group.front()].linear();
+    body_pose.translation() = com;
+    const Eigen::Matrix3d ib = body_pose.linear().transpose() * inertia * body_pose.linear();
+
+    dBodyID body = dBodyCreate(world);
+    dMass dm;
+    dMassSetParameters(&dm, mass, 0, 0, 0, ib(0, 0), ib(1, 1), ib(2, 2), ib(0, 1), ib(0, 2),
+                       ib(1, 2));
+    if (!dMassCheck(&dm)) {
+      return MakeError(m.path() + ": link \"" + links[group.front()].name +
+                       "\": combined mass/inertia rejected by ODE");
+    }
+    dBodySetMass(body, &dm);
+    dBodySetPosition(body, com.x(), com.y(), com.z());
+    dMatrix3 r;
+    RotationToOde(body_pose.linear(), r);
+    dBodySetRotation(body, r);
+    bodies.push_back(body);
+    body_mass.push_back(mass);
+    total_mass += mass;
+    for (int l : group) link_in_body[l] = body_pose.inverse() * poses[l];
+  }
+
+  // Collision geoms ride on their link's body at fixed offsets.
+  for (size_t l = 0; l < links.size(); ++l) {
+    for (const Shape& s : links[l].collisions) {
+      dGeomID g = nullptr;
+      switch (s.type) {
+        case Shape::Type::kBox:
+          g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z());
+          break;
+        case Shape::Type::kCylinder:
+          g = dCreateCylinder(space, s.radius, s.length);
+          break;
+        case Shape::Type::kSphere:
+          g = dCreateSphere(space, s.radius);
+          break;
+      }
+      dGeomSetBody(g, bodies[link_body[l]]);
+      const Eigen::Isometry3d off = link_in_body[l] * s.origin;
+      dGeomSetOffsetPosition(g, off.translation().x(), off.translation().y(),
+                             off.translation().z());
+      dMatrix3 r;
+      RotationToOde(off.linear(), r);
+      dGeomSetOffsetRotation(g, r);
+      dGeomSetCategoryBits(g, kRobotCategory);
+      dGeomSetCollideBits(g, kEnvironmentCategory);
+      dGeomSetData(g, reinterpret_cast<void*>(static_cast<intptr_t>(l + 1)));
+      robot_geoms.push_back(g);
+    }
+  }
+
+  // Joints. ODE attaches (child, parent): the hinge angle is then the child's rotation about
+  // the axis relative to its parent, the URDF's sign.
+  const ServoModel& sm = setup.servo();
+  servos.resize(m.servos().size());
+  feedback.assign(m.servos().size(), dJointFeedback{});
+  for (const Joint& j : joints) {
+    dBodyID child = bodies[link_body[j.child]];
+    dBodyID parent = link_body[j.parent] >= 0 ? bodies[link_body[j.parent]] : nullptr;
+    if (j.type == Joint::Type::kFixed) {
+      if (child == parent) continue;  // welded
+      dJointID fj = dJointCreateFixed(world, nullptr);
+      dJointAttach(fj, child, parent);
+      dJointSetFixed(fj);
+      fixed_joints.push_back(fj);
+      continue;
+    }
+    const Eigen::Vector3d anchor = poses[j.child].translation();
+    const Eigen::Vector3d axis = poses[j.child].linear() * j.axis;
+    ServoRec& s = servos[j.servo];
+    s.child = child;
+    s.hinge = dJointCreateHinge(world, nullptr);
+    dJointAttach(s.hinge, child, parent);
+    dJointSetHingeAnchor(s.hinge, anchor.x(), anchor.y(), anchor.z());
+    dJointSetHingeAxis(s.hinge, axis.x(), axis.y(), axis.z());
+    dJointSetHingeParam(s.hinge, dParamLoStop, j.lower);
+    dJointSetHingeParam(s.hinge, dParamHiStop, j.upper);
+    dJointSetHingeParam(s.hinge, dParamVel, 0);
+    dJointSetFeedback(s.hinge, &feedback[j.servo]);
+    s.lower = j.lower;
+    s.upper = j.upper;
+    s.max_torque_register = static_cast<int>(sm.max_torque_register());
+    s.torque_register = static_cast<int>(sm.torque_register());
+    s.fmax = stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
+    dJointSetHingeParam(s.hinge, dParamFMax, s.fmax);
+    if (friction > 0) {
+      s.friction = dJointCreateAMotor(world, nullptr);
+      dJointAttach(s.friction, child, parent);
+      dJointSetAMotorMode(s.friction, dAMotorUser);
+      dJointSetAMotorNumAxes(s.friction, 1);
+      dJointSetAMotorAxis(s.friction, 0, 1, axis.x(), axis.y(), axis.z());
+      dJointSetAMotorParam(s.friction, dParamVel, 0);
+      dJointSetAMotorParam(s.friction, dParamFMax, 0);
+    }
+    servo_info.push_back(ServoInfo{j.name, axis, j.lower, j.upper});
+    servo_names.push_back(j.name);
+  }
+
+  for (const AccelBoard& b : m.accelerometers()) {
+    BoardRec rec;
+    rec.body = link_body[b.link];
+    rec.offset = link_in_body[b.link].translation();
+    rec.axes = link_in_body[b.link].linear();
+    boards.push_back(rec);
+  }
+  accel.assign(2 * boards.size(), 0.0);
+
+  hip_link = m.root_link();
+  if (links[hip_link].is_world) {
+    hip_link = m.link_order().size() > 1 ? m.link_order()[1] : -1;
+  }
+  l_foot = m.FindLink("l_foot");
+  r_foot = m.FindLink("r_foot");
+  l_shoulder = m.FindServo("l_shoulder_pitch");
+  r_shoulder = m.FindServo("r_shoulder_pitch");
+  return Status::Ok();
+}
+
+World::World() : impl_(std::make_unique<Impl>()) {}
+World::~World() = default;
+
+Result<std::unique_ptr<World>> World::Create(const Setup& setup,
+                                             std::shared_ptr<const RobotModel> model,
+                                             uint64_t episode_seed) {
+  if (!model) return MakeError("World::Create: no robot model");
+  std::call_once(g_ode_init, [] { dInitODE2(0); });
+  dAllocateODEDataForThread(dAllocateMaskAll);
+  // QuickStep reorders constraints with ODE's global generator: reseeding it here makes an
+  // episode a function of its seed.
+  dRandSetSeed(static_cast<unsigned long>(episode_seed));
+
+  std::unique_ptr<World> w(new World());
+  Impl& im = *w->impl_;
+  im.model = std::move(model);
+  im.setup = setup;
+  const Simulation& sim = setup.simulation();
+  im.dt = sim.step_seconds();
+  if (!(im.dt > 0)) return MakeError("simulation.step_seconds: must be > 0");
+  im.quickstep = sim.solver() == Simulation::QUICKSTEP;
+  im.gravity = sim.gravity();
+  const ServoModel& sm = setup.servo();
+  im.kp = sm.kp();
+  im.ki = sm.ki();
+  im.kd = sm.kd();
+  im.vmax = sm.no_load_speed_rad_s();
+  im.friction = sm.friction_nm_per_rad_s();
+  im.half_backlash = 0.5 * sm.backlash_rad();
+  im.stall = sm.stall_torque_nm();
+
+  im.world = dWorldCreate();
+  dWorldSetGravity(im.world, 0, 0, -im.gravity);
+  dWorldSetERP(im.world, sim.erp());
+  dWorldSetCFM(im.world, sim.cfm());
+  dWorldSetQuickStepNumIterations(im.world, static_cast<int>(std::max(1u, sim.solver_iterations())));
+  dWorldSetContactSurfaceLayer(im.world, kContactSurfaceLayer);
+  dWorldSetAutoDisableFlag(im.world, 0);
+  im.space = dHashSpaceCreate(nullptr);
+  dHashSpaceSetLevels(im.space, -6, 2);
+  im.contact_group = dJointGroupCreate(0);
+
+  const Floor& f = sim.floor();
+  im.surface = dSurfaceParameters{};
+  im.surface.mode = dContactSoftERP | dContactSoftCFM;
+  if (f.friction_model() != Floor::BOX) im.surface.mode |= dContactApprox1;
+  if (f.bounce() > 0) {
+    im.surface.mode |= dContactBounce;
+    im.surface.bounce = f.bounce();
+    im.surface.bounce_vel = 0.01;
+  }
+  im.surface.mu = f.mu();
+  im.surface.soft_erp = f.soft_erp();
+  im.surface.soft_cfm = f.soft_cfm();
+
+  im.BuildFloor();
+  if (auto st = im.BuildRobot(); !st) return st.error();
+  return w;
+}
+
+int World::num_servos() const { return static_cast<int>(impl_->servos.size()); }
+const std::vector<ServoInfo>& World::servos() const { return impl_->servo_info; }
+const std::vector<std::string>& World::servo_names() const { return impl_->servo_names; }
+
+void World::SetTargets(std::span<const double> targets_rad) {
+  auto& s = impl_->servos;
+  if (targets_rad.size() != s.size()) {
+    std::fprintf(stderr, "World::SetTargets: %zu targets for %zu servos\n", targets_rad.size(),
+                 s.size());
+    std::abort();
+  }
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = std::isfinite(targets_rad[i]) ? targets_rad[i] : 0.0;
+    s[i].target = std::clamp(t, s[i].lower, s[i].upper);
+  }
+}
+
+void World::SetTargetUnits(int servo, int units) {
+  auto& s = impl_->servos.at(servo);
+  s.target = std::clamp(Ax12UnitsToRad(units), s.lower, s.upper);
+}
+
+void World::SetTorqueRegisters(int servo, int max_torque, int torque_limit) {
+  auto& s = impl_->servos.at(servo);
+  s.max_torque_register = std::clamp(max_torque, 0, 1023);
+  s.torque_register = std::clamp(torque_limit, 0, 1023);
+  s.fmax = impl_->stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
+  dJointSetHingeParam(s.hinge, dParamFMax, s.fmax);
+}
+
+void World::Step() {
+  impl_->ServoControl();
+  impl_->Collide();
+  impl_->PhysicsStep();
+  impl_->UpdateAccelerometers();
+}
+
+void World::StepPhysicsOnly() {
+  impl_->Collide();
+  impl_->PhysicsStep();
+}
+
+double World::time() const { return impl_->time; }
+uint64_t World::steps() const { return impl_->steps; }
+
+bool World::Unstable() const {
+  for (dBodyID b : impl_->bodies) {
+    const Eigen::Vector3d p = ToEigen(dBodyGetPosition(b));
+    const Eigen::Vector3d v = ToEigen(dBodyGetLinearVel(b));
+    const Eigen::Vector3d w = ToEigen(dBodyGetAngularVel(b));
+    if (!p.allFinite() || !v.allFinite() || !w.allFinite()) return true;
+    if (v.norm() > kAbsurdSpeed || w.norm() > kAbsurdAngularSpeed) return true;
+  }
+  return false;
+}
+
+double World::present_position_rad(int servo) const {
+  return Ax12UnitsToRad(present_position_units(servo));
+}
+
+int World::present_position_units(int servo) const { return RadToAx12Units(angle_rad(servo)); }
+
+double World::present_speed_rad_s(int servo) const {
+  return dJointGetHingeAngleRate(impl_->servos.at(servo).hinge);
+}
+
+double World::present_load(int servo) const {
+  // Torque of the hinge's motor (and stop) rows about the axis, from the joint feedback: the
+  // feedback torque is about the child's CoM, so the moment of the anchor force comes off.
+  const auto& s = impl_->servos.at(servo);
+  if (s.fmax <= 0) return 0;
+  const dJointFeedback& fb = impl_->feedback[servo];
+  dVector3 a, ax;
+  dJointGetHingeAnchor(s.hinge, a);
+  dJointGetHingeAxis(s.hinge, ax);
+  const Eigen::Vector3d r = ToEigen(a) - ToEigen(dBodyGetPosition(s.child));
+  const Eigen::Vector3d torque = ToEigen(fb.t1) - r.cross(ToEigen(fb.f1));
+  return std::clamp(torque.dot(ToEigen(ax)) / s.fmax, -1.0, 1.0);
+}
+
+double World::angle_rad(int servo) const {
+  return dJointGetHingeAngle(impl_->servos.at(servo).hinge);
+}
+
+double World::target_rad(int servo) const { return impl_->servos.at(servo).target; }
+
+std::span<const double> World::accelerometers() const { return impl_->accel; }
+int World::num_accelerometer_boards() const { return static_cast<int>(impl_->boards.size()); }
+
+Eigen::Vector3d World::hip_position() const {
+  if (impl_->hip_link < 0) return Eigen::Vector3d::Zero();
+  return impl_->LinkPose(impl_->hip_link).translation();
+}
+
+Eigen::Matrix3d World::hip_rotation() const {
+  if (impl_->hip_link < 0) return Eigen::Matrix3d::Identity();
+  return impl_->LinkPose(impl_->hip_link).linear();
+}
+
+Eigen::Vector3d World::feet_midpoint() const {
+  const auto& im = *impl_;
+  if (im.l_foot < 0 || im.r_foot < 0 || im.model->links()[im.l_foot].collisions.empty() ||
+      im.model->links()[im.r_foot].collisions.empty()) {
+    return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  // The sole is the foot's lowest shape; in the Bioloid file it is its last box.
+  auto sole = [&](int link) {
+    const auto& shapes = im.model->links()[link].collisions;
+    const Eigen::Isometry3d pose = im.LinkPose(link);
+    Eigen::Vector3d best = pose * shapes.front().origin.translation();
+    double low = best.z();
+    for (const Shape& s : shapes) {
+      Eigen::Vector3d c = pose * s.origin.translation();
+      if (s.type == Shape::Type::kBox && c.z() - 0.5 * s.size.z() < low) {
+        low = c.z() - 0.5 * s.size.z();
+        best = c;
+      }
+    }
+    return best;
+  };
+  return 0.5 * (sole(im.l_foot) + sole(im.r_foot));
+}
+
+bool World::left_foot_contact() const { return impl_->left_contact; }
+bool World::right_foot_contact() const { return impl_->right_contact; }
+
+Eigen::Vector3d World::center_of_mass() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (size_t b = 0; b < impl_->bodies.size(); ++b) {
+    sum += impl_->body_mass[b] * ToEigen(dBodyGetPosition(impl_->bodies[b]));
+  }
+  return sum / impl_->total_mass;
+}
+
+double World::shoulder_height() const {
+  const auto& im = *impl_;
+  if (im.l_shoulder < 0 || im.r_shoulder < 0) return std::numeric_limits<double>::quiet_NaN();
+  dVector3 a, b;
+  dJointGetHingeAnchor(im.servos[im.l_shoulder].hinge, a);
+  dJointGetHingeAnchor(im.servos[im.r_shoulder].hinge, b);
+  return 0.5 * (a[2] + b[2]);
+}
+
+const RobotModel& World::model() const { return *impl_->model; }
+int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
+int World::num_geoms() const { return static_cast<int>(impl_->robot_geoms.size()); }
+Eigen::Isometry3d World::link_pose(int link) const { return impl_->LinkPose(link); }
+
+int World::servo_index(std::string_view name) const {
+  for (size_t i = 0; i < impl_->servo_names.size(); ++i)
+    if (impl_->servo_names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+double World::motor_torque_limit(int servo) const { return impl_->servos.at(servo).fmax; }
+
+std::vector<double> World::StateVector() const {
+  std::vector<double> out;
+  out.reserve(13 * impl_->bodies.size());
+  for (dBodyID b : impl_->bodies) {
+    const dReal* p = dBodyGetPosition(b);
+    const dReal* q = dBodyGetQuaternion(b);
+    const dReal* v = dBodyGetLinearVel(b);
+    const dReal* w = dBodyGetAngularVel(b);
+    out.insert(out.end(), p, p + 3);
+    out.insert(out.end(), q, q + 4);
+    out.insert(out.end(), v, v + 3);
+    out.insert(out.end(), w, w + 3);
+  }
+  return out;
+}
+
+const std::vector<World::FloorBox>& World::floor_boxes() const { return impl_->floor_boxes; }
+int World::num_contacts() const { return impl_->contacts_this_step; }
+
+}  // namespace simloid::sim
