@@ -32,9 +32,12 @@ class NeuralController : public Controller {
   void Compute(const ControllerInputs& inputs, std::span<double> targets) override {
     if (targets.size() != num_servos_) std::abort();  // broken REQUIRES of Controller::Compute
 
-    // A touch-down is remembered until the next net update consumes it.
+    // A touch-down is remembered until the next net update consumes it. Feet already down at
+    // the first call (the robot stands at the start) are no touch-down.
     const bool left = inputs.left_foot_contact, right = inputs.right_foot_contact;
-    if ((left && !left_contact_) || (right && !right_contact_)) impulse_pending_ = true;
+    if (contacts_seen_ && ((left && !left_contact_) || (right && !right_contact_)))
+      impulse_pending_ = true;
+    contacts_seen_ = true;
     left_contact_ = left;
     right_contact_ = right;
 
@@ -84,7 +87,8 @@ class NeuralController : public Controller {
   size_t num_servos_;
   double a1_ = kInitialActivation1, a2_ = 0;
   uint64_t updates_ = 0;
-  bool left_contact_ = false, right_contact_ = false, impulse_pending_ = false;
+  bool contacts_seen_ = false, left_contact_ = false, right_contact_ = false;
+  bool impulse_pending_ = false;
 };
 
 }  // namespace

@@ -10,8 +10,10 @@
 //
 // Sensor coupling (§4.3.6) adds coupling_weight * s(n) to neuron 1's next activation:
 //   HARMONIC:     s(n) = sin(2 pi * coupling_periods_per_update * n), an external clock;
-//   FOOT_CONTACT: s(n) = 1 at the first update after either foot touched down (a rising edge of
-//                 its contact flag seen at any Compute call since the previous update), else 0.
+//   FOOT_CONTACT: s(n) = 1 at the first update at or after either foot touched down (a rising
+//                 edge of its contact flag, seen at any Compute call since the previous update,
+//                 the updating call included), else 0. Feet already down at the first Compute
+//                 call are not a touch-down.
 //
 // Genome layout (all genes in [-4, 4]): "osc.w11", "osc.w12", "osc.w21", "osc.w22" (initial
 // values 1.1, 0.7, -0.7, 1.1: an oscillating net, §4.3.5), then per function in GroupServos order

@@ -1,0 +1,182 @@
+// Sine Nx (§4.2): frequency mapping, incremental lifting (§4.2.3.2), symmetry (§4.2.2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <random>
+
+#include "common/setup_loader.h"
+#include "tests/controllers/bioloid_servos.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/controllers/sine_controller.h"
+
+namespace simloid {
+namespace {
+
+using testing::BioloidServos;
+using testing::ServoIndex;
+constexpr double kPi = std::numbers::pi;
+
+Setup SineSetup(uint32_t harmonics, bool symmetric) {
+  simloid::Setup s = DefaultSetup();
+  s.mutable_controller()->set_type("sine");
+  s.mutable_controller()->mutable_sine()->set_harmonics(harmonics);
+  s.mutable_controller()->mutable_sine()->set_symmetric(symmetric);
+  return s;
+}
+
+std::vector<double> RandomGenome(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  std::vector<double> g(n);
+  for (double& x : g) x = u(rng);
+  return g;
+}
+
+std::vector<double> Targets(Controller& c, double t) {
+  std::vector<double> targets(BioloidServos().size(), 0.0);
+  ControllerInputs in;
+  in.time = t;
+  c.Compute(in, targets);
+  return targets;
+}
+
+TEST(SineController, FrequencyGeneMapsLogarithmicallyOntoTheRange) {
+  const SineParams& p = SineSetup(1, true).controller().sine();
+  EXPECT_NEAR(SineFrequencyHz(p, -kPi), 0.3, 1e-12);
+  EXPECT_NEAR(SineFrequencyHz(p, kPi), 10.0, 1e-12);
+  EXPECT_NEAR(SineFrequencyHz(p, 0.0), std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(SineFrequencyHz(p, 99.0), 10.0, 1e-12);  // clamped
+  EXPECT_LT(SineFrequencyHz(p, -1.0), SineFrequencyHz(p, -0.9));
+}
+
+TEST(SineController, FollowsThePartialFourierSeries) {
+  // One joint, full layout: alpha(t) = a0 + a1 sin(tp + b1) + a2 sin(2 tp + b2).
+  simloid::Setup s = SineSetup(2, false);
+  std::vector<std::string> names = {"j"};
+  std::vector<double> genome = {0.0, 0.1, 0.5, 0.2, -0.3, 1.0};
+  auto c = CreateController(s, names, genome);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  const double f = SineFrequencyHz(s.controller().sine(), 0.0);
+  for (double t : {0.0, 0.1, 0.37, 2.5}) {
+    std::vector<double> target(1);
+    ControllerInputs in;
+    in.time = t;
+    (*c)->Compute(in, target);
+    const double tp = t * f * 2 * kPi;
+    EXPECT_NEAR(target[0], 0.1 + 0.5 * std::sin(tp + 0.2) + (-0.3) * std::sin(2 * tp + 1.0), 1e-12);
+  }
+}
+
+// Bitwise: the lifted genome must not change a single bit of any target.
+void ExpectLiftIsExact(uint32_t from, uint32_t to, bool symmetric) {
+  simloid::Setup low = SineSetup(from, symmetric), high = SineSetup(to, symmetric);
+  auto genome = RandomGenome(DescribeGenome(low, BioloidServos())->size(), 7 + from);
+  auto lifted = LiftGenome(high, from, genome, BioloidServos());
+  ASSERT_TRUE(lifted.ok()) << lifted.error().message;
+  ASSERT_EQ(lifted->size(), DescribeGenome(high, BioloidServos())->size());
+  auto a = CreateController(low, BioloidServos(), genome);
+  auto b = CreateController(high, BioloidServos(), *lifted);
+  ASSERT_TRUE(a.ok() && b.ok());
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * 0.0137;
+    auto ta = Targets(**a, t), tb = Targets(**b, t);
+    ASSERT_EQ(0, std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(double)))
+        << "N=" << from << " -> " << to << " differs at t=" << t;
+  }
+}
+
+TEST(SineController, LiftedGenomeGivesBitIdenticalTargets) {
+  for (uint32_t n = 0; n < 5; ++n) {
+    ExpectLiftIsExact(n, n + 1, true);
+    ExpectLiftIsExact(n, n + 1, false);
+  }
+  ExpectLiftIsExact(1, 3, true);
+}
+
+TEST(SineController, LiftInsertsZerosPerJoint) {
+  std::vector<std::string> names = {"j", "k"};
+  simloid::Setup to = SineSetup(2, false);
+  std::vector<double> n1 = {0.5, 1, 2, 3, 4, 5, 6};  // f, j: a0 a1 b1, k: a0 a1 b1
+  auto lifted = LiftGenome(to, 1, n1, names);
+  ASSERT_TRUE(lifted.ok());
+  EXPECT_EQ(*lifted, (std::vector<double>{0.5, 1, 2, 3, 0, 0, 4, 5, 6, 0, 0}));
+}
+
+TEST(SineController, LiftRejectsWrongSizesAndFewerHarmonics) {
+  auto genome = RandomGenome(31, 1);
+  EXPECT_FALSE(LiftGenome(SineSetup(2, true), 2, genome, BioloidServos()).ok());  // 31 != 51
+  EXPECT_FALSE(LiftGenome(SineSetup(1, true), 2, RandomGenome(51, 1), BioloidServos()).ok());
+  // Other controllers: identity when the size fits, else an error.
+  simloid::Setup neural = DefaultSetup();
+  neural.mutable_controller()->set_type("neural_oscillator");
+  auto same = LiftGenome(neural, 0, RandomGenome(61, 2), BioloidServos());
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(*same, RandomGenome(61, 2));
+  EXPECT_FALSE(LiftGenome(neural, 0, RandomGenome(34, 2), BioloidServos()).ok());
+}
+
+// Symmetric N = 1: right(t) = left(t + T/2), a half-period shift, for every pair; the waist
+// keeps its own function.
+TEST(SineController, SymmetricN1PairsAreHalfPeriodShifted) {
+  simloid::Setup s = SineSetup(1, true);
+  auto genome = RandomGenome(31, 3);
+  auto c = CreateController(s, BioloidServos(), genome);
+  ASSERT_TRUE(c.ok());
+  const double period = 1.0 / SineFrequencyHz(s.controller().sine(), genome[0]);
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 0.031;
+    auto now = Targets(**c, t), later = Targets(**c, t + period / 2);
+    for (const std::string joint : {"shoulder_pitch", "shoulder_roll", "elbow", "hip_yaw",
+                                     "hip_roll", "hip_pitch", "knee", "ankle_pitch",
+                                     "ankle_roll"}) {
+      EXPECT_NEAR(now[ServoIndex("r_" + joint)], later[ServoIndex("l_" + joint)], 1e-9)
+          << joint << " t=" << t;
+    }
+  }
+  // Equal angles are mirror-image poses in the simulator, so at the offset the pose is mirrored.
+  const double* a0_hip_pitch = &genome[1 + 5 * 3];
+  EXPECT_EQ(Targets(**c, 0)[ServoIndex("l_hip_pitch")],
+            a0_hip_pitch[0] + a0_hip_pitch[1] * std::sin(a0_hip_pitch[2]));
+}
+
+// For every N the thesis's rule (eq. 4.5, 4.6: same amplitudes, phases + pi) mirrors each
+// trajectory about its offset: right(t) - a0 = -(left(t) - a0). For N >= 2 it is not a
+// half-period shift (even harmonics would need + 2 pi): this test pins down both facts.
+TEST(SineController, SymmetricPairsMirrorAboutTheOffsetForEveryN) {
+  for (uint32_t n = 1; n <= 3; ++n) {
+    simloid::Setup s = SineSetup(n, true);
+    auto genome = RandomGenome(DescribeGenome(s, BioloidServos())->size(), 11 + n);
+    auto c = CreateController(s, BioloidServos(), genome);
+    ASSERT_TRUE(c.ok());
+    const double period = 1.0 / SineFrequencyHz(s.controller().sine(), genome[0]);
+    const size_t stride = 1 + 2 * n;
+    const double a0_knee = genome[1 + 6 * stride];  // knee is the 7th function
+    double worst_shift = 0;
+    for (int k = 0; k < 300; ++k) {
+      const double t = k * 0.0173;
+      auto now = Targets(**c, t), later = Targets(**c, t + period / 2);
+      const double left = now[ServoIndex("l_knee")], right = now[ServoIndex("r_knee")];
+      EXPECT_NEAR(right - a0_knee, -(left - a0_knee), 1e-12) << "N=" << n << " t=" << t;
+      worst_shift = std::max(worst_shift, std::abs(right - later[ServoIndex("l_knee")]));
+    }
+    if (n == 1) {
+      EXPECT_LT(worst_shift, 1e-9);
+    } else {
+      EXPECT_GT(worst_shift, 1e-3) << "N=" << n << " unexpectedly a half-period shift";
+    }
+  }
+}
+
+TEST(SineController, WaistHasItsOwnFunction) {
+  simloid::Setup s = SineSetup(1, true);
+  std::vector<double> genome(31, 0.0);
+  genome[28] = 0.25;  // waist.a0
+  auto c = CreateController(s, BioloidServos(), genome);
+  auto t = Targets(**c, 1.0);
+  for (size_t i = 0; i < t.size(); ++i) EXPECT_EQ(t[i], i == 18 ? 0.25 : 0.0) << i;
+}
+
+}  // namespace
+}  // namespace simloid

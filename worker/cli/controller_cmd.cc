@@ -1,0 +1,100 @@
+// evo-worker controller: a controller's target angles over time without physics (the servos are
+// taken to reach their targets, feet never touch down), one row per controller update.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "common/genome_file.h"
+#include "common/setup_cli.h"
+#include "worker/cli/command.h"
+#include "worker/controllers/controller_registry.h"
+
+namespace simloid::cli {
+namespace {
+
+struct ControllerOptions {
+  SetupCli setup;
+  std::string genome_path;
+  double seconds = 0;
+  bool csv = false;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return 2;
+}
+
+int RunController(const ControllerOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  if (!(o.seconds >= 0) || !std::isfinite(o.seconds))
+    return Fail("--seconds: expected a duration >= 0, got " + std::to_string(o.seconds));
+  auto names = ServoNamesForSetup(*setup);
+  if (!names) return Fail(names.error().message);
+  auto layout = DescribeGenome(*setup, *names);
+  if (!layout) return Fail(layout.error().message);
+
+  // Without --genome the controller's own initial values play, as in `evo-worker eval`.
+  std::vector<double> genome;
+  if (!o.genome_path.empty()) {
+    auto read = ReadGenomeFile(o.genome_path);
+    if (!read) return Fail(read.error().message);
+    genome = std::move(*read);
+  } else {
+    for (const GeneSpec& g : *layout) genome.push_back(g.init);
+  }
+  auto controller = CreateController(*setup, *names, genome);
+  if (!controller) return Fail(o.genome_path.empty() ? controller.error().message
+                                                     : o.genome_path + ": " +
+                                                           controller.error().message);
+
+  const double period = (*controller)->update_period_seconds() > 0
+                            ? (*controller)->update_period_seconds()
+                            : setup->simulation().step_seconds();
+  // Rows at exact multiples of the period; the slack keeps 2.0 / 0.05 from losing its last row.
+  const auto rows = static_cast<uint64_t>(std::floor(o.seconds / period + 1e-9)) + 1;
+
+  // CSV carries full precision for scripts; the table is for reading.
+  if (o.csv) {
+    std::printf("t");
+    for (const std::string& n : *names) std::printf(",%s", n.c_str());
+  } else {
+    std::printf("%10s", "t");
+    for (const std::string& n : *names) std::printf(" %16s", n.c_str());
+  }
+  std::printf("\n");
+  std::vector<double> targets(names->size(), 0.0), positions(names->size(), 0.0);
+  for (uint64_t k = 0; k < rows; ++k) {
+    ControllerInputs inputs;
+    inputs.time = static_cast<double>(k) * period;
+    inputs.servo_positions_rad = positions;
+    (*controller)->Compute(inputs, targets);
+    positions = targets;
+    if (o.csv) {
+      std::printf("%.17g", inputs.time);
+      for (double v : targets) std::printf(",%.17g", v);
+    } else {
+      std::printf("%10.4f", inputs.time);
+      for (double v : targets) std::printf(" %16.6f", v);
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<ControllerOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "controller", "print the controller's target angles (radians) over time, without physics");
+  AddSetupOptions(*cmd, opts->setup);
+  cmd->add_option("--genome", opts->genome_path,
+                  "genome file (default: the controller's initial values)");
+  cmd->add_option("--seconds", opts->seconds, "simulated seconds to print")->required();
+  cmd->add_flag("--csv", opts->csv, "comma-separated, full precision");
+  cmd->callback([opts, &action] { action = [opts] { return RunController(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli

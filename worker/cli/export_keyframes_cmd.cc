@@ -1,0 +1,134 @@
+// evo-worker export-keyframes: record a controller's targets as keyframes for the real robot
+// (§5.2): a keyframe file that the keyframe controller plays back in the simulator, or a
+// RoboPlus Motion (.mtn) file for Robotis' tools.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "common/genome_file.h"
+#include "common/setup_cli.h"
+#include "common/setup_loader.h"
+#include "worker/cli/command.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/controllers/keyframe_export.h"
+#include "worker/controllers/sine_controller.h"
+#include "worker/sim/robot_model.h"
+
+namespace simloid::cli {
+namespace {
+
+struct ExportOptions {
+  SetupCli setup;
+  std::string genome_path;
+  double hz = 10;
+  bool period = false;
+  double seconds = 0;  // 0 = task.episode_seconds
+  std::string out_path;
+  std::string format = "keyframes";
+  std::vector<std::string> invert;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return 2;
+}
+
+int RunExport(const ExportOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  if (o.format != "keyframes" && o.format != "mtn")
+    return Fail("--format: expected keyframes or mtn, got '" + o.format + "'");
+  if (!(o.hz > 0) || o.hz > 1000) return Fail("--hz: expected 0 < hz <= 1000");
+  if (o.seconds < 0) return Fail("--seconds: expected >= 0");
+
+  auto model = sim::LoadRobotModel(ResolveModelPath(setup->robot().model()));
+  if (!model) return Fail(model.error().message);
+  std::vector<std::string> names;
+  RecordOptions record;
+  for (const sim::Servo& s : (*model)->servos()) {
+    names.push_back(s.name);
+    // The real servo would stop at the joint's limit too; recording beyond it helps no one.
+    record.limits.emplace_back(s.lower, s.upper);
+  }
+
+  auto layout = DescribeGenome(*setup, names);
+  if (!layout) return Fail(layout.error().message);
+  std::vector<double> genome;
+  if (!o.genome_path.empty()) {
+    auto read = ReadGenomeFile(o.genome_path);
+    if (!read) return Fail(read.error().message);
+    genome = std::move(*read);
+  } else {
+    for (const GeneSpec& g : *layout) genome.push_back(g.init);
+  }
+  if (genome.size() != layout->size())
+    return Fail((o.genome_path.empty() ? std::string("genome") : o.genome_path) + ": expected " +
+                std::to_string(layout->size()) + " genes for controller '" +
+                setup->controller().type() + "', got " + std::to_string(genome.size()));
+
+  record.hz = o.hz;
+  record.period = o.period;
+  record.seconds = o.seconds > 0 ? o.seconds : setup->task().episode_seconds();
+  // A sine gait's full step is exact; other controllers' periods are measured.
+  if (o.period && setup->controller().type() == "sine")
+    record.period_seconds = 1.0 / SineFrequencyHz(setup->controller().sine(), genome[0]);
+
+  const Setup& s = *setup;
+  auto make = [&s, &names, &genome] { return CreateController(s, names, genome); };
+  auto motion = RecordKeyframes(make, names, record);
+  if (!motion) return Fail(motion.error().message);
+
+  std::string comment = "exported from setup '" + setup->name() + "'" +
+                        (o.genome_path.empty() ? "" : ", genome " + o.genome_path) + " at " +
+                        std::to_string(o.hz) + " Hz" + (o.period ? ", one period as a loop" : "");
+  std::string text;
+  if (o.format == "keyframes") {
+    text = FormatKeyframes(*motion, KeyframeUnits::kAx12, comment);
+  } else {
+    MtnOptions mtn;
+    mtn.intro_seconds = std::clamp(setup->task().init_seconds(), 0.072, 2.04);
+    mtn.directions = DefaultMtnDirections(names);
+    for (const std::string& name : o.invert) {
+      auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end()) return Fail("--invert: unknown servo '" + name + "'");
+      mtn.directions[it - names.begin()] *= -1;
+    }
+    auto file = FormatMtn(*motion, names, mtn);
+    if (!file) return Fail(file.error().message);
+    for (const std::string& w : file->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    text = std::move(file->text);
+  }
+
+  std::ofstream out(o.out_path, std::ios::binary | std::ios::trunc);
+  if (!out) return Fail(o.out_path + ": cannot open for writing");
+  out << text;
+  out.close();
+  if (!out) return Fail(o.out_path + ": write failed");
+  std::printf("wrote %s: %zu keyframes%s\n", o.out_path.c_str(), motion->keyframes.size(),
+              o.period ? " in a loop" : "");
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "export-keyframes", "record the controller's targets as keyframes (or a RoboPlus .mtn file)");
+  AddSetupOptions(*cmd, opts->setup);
+  cmd->add_option("--genome", opts->genome_path,
+                  "genome file (default: the controller's initial values)");
+  cmd->add_option("--hz", opts->hz, "keyframes per second (default 10, §5.2)");
+  cmd->add_flag("--period", opts->period, "export one full-step period as a loop");
+  cmd->add_option("--seconds", opts->seconds,
+                  "seconds to record (default task.episode_seconds; with --period: to search)");
+  cmd->add_option("--out", opts->out_path, "output file")->required();
+  cmd->add_option("--format", opts->format, "keyframes (default) or mtn");
+  cmd->add_option("--invert", opts->invert,
+                  "mtn only: flip this servo's unit direction (repeatable; see docs/keyframes.md)");
+  cmd->callback([opts, &action] { action = [opts] { return RunExport(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli

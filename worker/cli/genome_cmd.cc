@@ -1,0 +1,63 @@
+// evo-worker genome: the genome layout of a setup's controller (size, and per gene its name,
+// range and initial value), so people and scripts can read and write genome files by name.
+#include <cstdio>
+#include <iostream>
+
+#include "common/json.h"
+#include "common/setup_cli.h"
+#include "worker/cli/command.h"
+#include "worker/controllers/controller_registry.h"
+
+namespace simloid::cli {
+namespace {
+
+struct GenomeOptions {
+  SetupCli setup;
+  bool json = false;
+};
+
+int RunGenome(const GenomeOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  auto layout = GenomeLayoutForSetup(*setup);
+  if (!layout) {
+    std::fprintf(stderr, "error: %s\n", layout.error().message.c_str());
+    return 2;
+  }
+  if (o.json) {
+    json::Array genes;
+    for (const GeneSpec& g : *layout) {
+      json::Value gene{json::Object{}};
+      gene.set("name", g.name);
+      gene.set("min", g.min);
+      gene.set("max", g.max);
+      gene.set("init", g.init);
+      genes.push_back(std::move(gene));
+    }
+    json::Value v{json::Object{}};
+    v.set("size", static_cast<uint64_t>(layout->size()));
+    v.set("genes", std::move(genes));
+    std::cout << json::Dump(v) << "\n";
+    return 0;
+  }
+  std::printf("controller %s: %zu genes\n", setup->controller().type().c_str(), layout->size());
+  if (layout->empty()) return 0;
+  std::printf("%5s  %-24s %10s %10s %10s\n", "index", "name", "min", "max", "init");
+  for (size_t i = 0; i < layout->size(); ++i) {
+    const GeneSpec& g = (*layout)[i];
+    std::printf("%5zu  %-24s %10.6f %10.6f %10.6f\n", i, g.name.c_str(), g.min, g.max, g.init);
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<GenomeOptions>();
+  CLI::App* cmd = app.add_subcommand("genome", "print the genome layout of the setup's controller");
+  AddSetupOptions(*cmd, opts->setup);
+  cmd->add_flag("--json", opts->json, "print {size, genes: [{name, min, max, init}]} as JSON");
+  cmd->callback([opts, &action] { action = [opts] { return RunGenome(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli
