@@ -262,6 +262,8 @@ double RobotModel::LowestPoint(const std::vector<Eigen::Isometry3d>& poses) cons
 std::vector<Eigen::Isometry3d> RobotModel::StandingZeroPose() const {
   std::vector<double> zeros(servos_.size(), 0.0);
   auto poses = LinkPoses(zeros);
+  // A model bolted to the world (a test rig) stays where its mount joint puts it.
+  if (links_[root_].is_world) return poses;
   double low = LowestPoint(poses);
   if (!std::isfinite(low)) low = 0;
   for (auto& p : poses) p.pretranslate(Eigen::Vector3d(0, 0, -low));

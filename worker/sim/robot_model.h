@@ -99,7 +99,8 @@ class RobotModel {
   std::vector<Eigen::Isometry3d> LinkPoses(
       std::span<const double> servo_angles,
       const Eigen::Isometry3d& root_pose = Eigen::Isometry3d::Identity()) const;
-  // Zero pose standing: root placed so that the lowest collision point is at z = 0.
+  // Zero pose standing: root placed so that the lowest collision point is at z = 0 (a model
+  // whose root is the "world" link keeps its URDF placement).
   std::vector<Eigen::Isometry3d> StandingZeroPose() const;
   // Lowest z of all collision shapes for these link poses (+inf without shapes).
   double LowestPoint(const std::vector<Eigen::Isometry3d>& poses) const;

@@ -34,6 +34,9 @@ constexpr double kAbsurdAngularSpeed = 1.0e4;  // rad/s
 // Rough floor: obstacles keep clear of the robot's start so it starts standing on the plane.
 constexpr double kRoughStartClearance = 0.15;  // m, around the origin
 constexpr int kRoughPlacementTries = 100;
+// A servo whose motor used this share of its torque limit in the last step gets its friction
+// row (see ServoControl).
+constexpr double kFrictionEngageLoad = 0.95;
 
 std::once_flag g_ode_init;
 
@@ -82,6 +85,7 @@ struct World::Impl {
     int max_torque_register = 1023;
     int torque_register = 1023;
     double fmax = 0;
+    bool friction_engaged = false;
   };
   struct BoardRec {
     int body = -1;
@@ -196,8 +200,31 @@ struct World::Impl {
       // Gear friction, implicit: a velocity-0 constraint whose force cannot exceed the linear
       // friction torque at the present speed. It can only remove energy, unlike an explicit
       // torque -b*omega, which overshoots at 0.01 s steps and pumped energy into the model.
-      if (s.friction) dJointSetAMotorParam(s.friction, dParamFMax, friction * std::abs(rate));
+      // While the motor holds its velocity below its torque limit it absorbs the friction
+      // exactly, so the row only changes the motion when the servo is limp or was at its limit
+      // in the last step; elsewhere it is left out: two rows with one Jacobian and opposite
+      // aims more than halve dWorldStep's speed (2,100 vs 5,000 steps/s measured).
+      if (s.friction) {
+        const double tau = HingeAxisTorque(static_cast<int>(&s - servos.data()));
+        s.friction_engaged = s.fmax <= 0 || std::abs(tau) >= kFrictionEngageLoad * s.fmax;
+        dJointSetAMotorParam(s.friction, dParamFMax,
+                             s.friction_engaged ? friction * std::abs(rate) : 0.0);
+      }
     }
+  }
+
+  // Torque of the hinge's motor and stop rows about its axis in the last step, from the joint
+  // feedback: the feedback torque is about the child's CoM, so the anchor force's moment
+  // comes off.
+  double HingeAxisTorque(int servo) const {
+    const ServoRec& s = servos[servo];
+    const dJointFeedback& fb = feedback[servo];
+    dVector3 a, ax;
+    dJointGetHingeAnchor(s.hinge, a);
+    dJointGetHingeAxis(s.hinge, ax);
+    const Eigen::Vector3d r = ToEigen(a) - ToEigen(dBodyGetPosition(s.child));
+    const Eigen::Vector3d torque = ToEigen(fb.t1) - r.cross(ToEigen(fb.f1));
+    return torque.dot(ToEigen(ax));
   }
 
   void UpdateAccelerometers() {
@@ -557,17 +584,15 @@ double World::present_speed_rad_s(int servo) const {
 }
 
 double World::present_load(int servo) const {
-  // Torque of the hinge's motor (and stop) rows about the axis, from the joint feedback: the
-  // feedback torque is about the child's CoM, so the moment of the anchor force comes off.
+  // Motor torque from the joint feedback; while the friction row is left out the motor also
+  // carries the friction torque, which the feedback does not see.
   const auto& s = impl_->servos.at(servo);
   if (s.fmax <= 0) return 0;
-  const dJointFeedback& fb = impl_->feedback[servo];
-  dVector3 a, ax;
-  dJointGetHingeAnchor(s.hinge, a);
-  dJointGetHingeAxis(s.hinge, ax);
-  const Eigen::Vector3d r = ToEigen(a) - ToEigen(dBodyGetPosition(s.child));
-  const Eigen::Vector3d torque = ToEigen(fb.t1) - r.cross(ToEigen(fb.f1));
-  return std::clamp(torque.dot(ToEigen(ax)) / s.fmax, -1.0, 1.0);
+  double tau = impl_->HingeAxisTorque(servo);
+  if (s.friction && !s.friction_engaged) {
+    tau += impl_->friction * dJointGetHingeAngleRate(s.hinge);
+  }
+  return std::clamp(tau / s.fmax, -1.0, 1.0);
 }
 
 double World::angle_rad(int servo) const {

@@ -1,0 +1,350 @@
+// The ODE world with the default setup: standing, the AX-12 servo model, sensors,
+// determinism and floors (issue 2, sections 2 and 3 and "Done means").
+#include "worker/sim/world.h"
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/setup_loader.h"
+#include "worker/sim/ax12.h"
+
+namespace simloid::sim {
+namespace {
+
+const std::string kBioloid = std::string(SIMLOID_SOURCE_DIR) + "/worker/models/bioloid.urdf";
+const std::string kData = std::string(SIMLOID_SOURCE_DIR) + "/tests/sim/data/";
+constexpr double kDeg = std::numbers::pi / 180;
+
+std::shared_ptr<const RobotModel> Load(const std::string& path) {
+  auto m = LoadRobotModel(path);
+  EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message);
+  return m.ok() ? *m : nullptr;
+}
+
+std::unique_ptr<World> Make(const Setup& setup, const std::string& path, uint64_t seed = 1) {
+  auto model = Load(path);
+  if (!model) return nullptr;
+  auto w = World::Create(setup, model, seed);
+  EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message);
+  return w.ok() ? std::move(*w) : nullptr;
+}
+
+Setup With(std::initializer_list<const char*> overrides) {
+  Setup s = DefaultSetup();
+  for (const char* o : overrides) {
+    auto st = ApplyOverride(s, o);
+    EXPECT_TRUE(st.ok()) << o;
+  }
+  return s;
+}
+
+TEST(BioloidWorld, BuildsTwentyWeldedBodiesOnTheFloor) {
+  auto w = Make(DefaultSetup(), kBioloid);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->num_bodies(), 20);
+  EXPECT_EQ(w->num_geoms(), 57);
+  EXPECT_EQ(w->num_servos(), 19);
+  EXPECT_EQ(w->num_accelerometer_boards(), 8);
+  EXPECT_EQ(w->accelerometers().size(), 16u);
+  EXPECT_NEAR(w->shoulder_height(), 0.34, 0.01);
+  EXPECT_NEAR(w->feet_midpoint().z(), 0.0045, 1e-9);  // sole centres, 9 mm soles on z = 0
+  EXPECT_NEAR(w->feet_midpoint().y(), 0.0, 1e-12);
+  EXPECT_EQ(w->servo_names()[18], "waist");
+  EXPECT_EQ(w->servo_index("r_knee"), 12);
+  // The waist servo's axis is vertical, the knees' lateral.
+  EXPECT_NEAR(std::abs(w->servos()[18].axis.z()), 1.0, 1e-12);
+  EXPECT_NEAR(std::abs(w->servos()[12].axis.y()), 1.0, 1e-12);
+
+  auto unwelded = Make(With({"robot.weld_fixed_links=false"}), kBioloid);
+  ASSERT_TRUE(unwelded);
+  EXPECT_EQ(unwelded->num_bodies(), 28);
+  EXPECT_NEAR((unwelded->center_of_mass() - w->center_of_mass()).norm(), 0, 1e-12);
+  // Welding keeps every link where it was, board frames included.
+  for (size_t l = 0; l < w->model().links().size(); ++l) {
+    EXPECT_LT((w->link_pose(l).translation() - unwelded->link_pose(l).translation()).norm(),
+              1e-12);
+  }
+}
+
+TEST(BioloidWorld, LeftAndRightBodiesStartMirrored) {
+  auto w = Make(DefaultSetup(), kBioloid);
+  ASSERT_TRUE(w);
+  const auto& links = w->model().links();
+  for (size_t l = 0; l < links.size(); ++l) {
+    if (links[l].name.rfind("l_", 0) != 0) continue;
+    const int r = w->model().FindLink("r_" + links[l].name.substr(2));
+    Eigen::Vector3d pl = w->link_pose(l).translation(), pr = w->link_pose(r).translation();
+    EXPECT_LT((pl - Eigen::Vector3d(pr.x(), -pr.y(), pr.z())).norm(), 1e-9) << links[l].name;
+  }
+}
+
+// "the zero pose held for 25 s at 0.01 s steps without falling (hip within 2 cm)".
+TEST(BioloidWorld, HoldsTheZeroPoseFor25Seconds) {
+  const simloid::Setup setup = DefaultSetup();
+  ASSERT_DOUBLE_EQ(setup.simulation().step_seconds(), 0.01);
+  auto w = Make(setup, kBioloid);
+  ASSERT_TRUE(w);
+  std::vector<double> zeros(w->num_servos(), 0.0);
+  w->SetTargets(zeros);
+  const Eigen::Vector3d start = w->hip_position();
+  double worst = 0;
+  for (int i = 0; i < 2500; ++i) {
+    w->Step();
+    worst = std::max(worst, (w->hip_position() - start).norm());
+    ASSERT_FALSE(w->Unstable()) << "step " << i;
+  }
+  EXPECT_LT(worst, 0.02);
+  EXPECT_NEAR(w->time(), 25.0, 1e-9);
+  EXPECT_EQ(w->steps(), 2500u);
+  EXPECT_TRUE(w->left_foot_contact());
+  EXPECT_TRUE(w->right_foot_contact());
+  EXPECT_GT(w->shoulder_height(), 0.33);
+  // Upright and still: flat boards feel gravity only along their normal.
+  for (double a : w->accelerometers()) EXPECT_LT(std::abs(a), 0.1);
+  for (int i = 0; i < w->num_servos(); ++i) {
+    EXPECT_LT(std::abs(w->angle_rad(i)), 1 * kDeg) << w->servo_names()[i];
+    EXPECT_LT(std::abs(w->present_load(i)), 0.5) << w->servo_names()[i];
+  }
+}
+
+TEST(BioloidWorld, UnweldedModelStandsToo) {
+  auto w = Make(With({"robot.weld_fixed_links=false"}), kBioloid);
+  ASSERT_TRUE(w);
+  std::vector<double> zeros(w->num_servos(), 0.0);
+  w->SetTargets(zeros);
+  const Eigen::Vector3d start = w->hip_position();
+  for (int i = 0; i < 300; ++i) w->Step();
+  EXPECT_FALSE(w->Unstable());
+  EXPECT_LT((w->hip_position() - start).norm(), 0.02);
+}
+
+// --- the AX-12 servo model on a rig --------------------------------------------------------
+
+struct Trace {
+  std::vector<double> t, angle;
+};
+
+Trace Drive(World& w, int servo, double target, int steps) {
+  std::vector<double> targets(w.num_servos(), 0.0);
+  targets[servo] = target;
+  w.SetTargets(targets);
+  Trace tr;
+  for (int i = 0; i < steps; ++i) {
+    w.Step();
+    tr.t.push_back(w.time());
+    tr.angle.push_back(w.angle_rad(servo));
+  }
+  return tr;
+}
+
+TEST(ServoModel, NinetyDegreeStepIsSpeedLimitedWithoutOvershoot) {
+  const simloid::Setup setup = DefaultSetup();
+  auto w = Make(setup, kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int turn = w->servo_index("turn");
+  const double speed = setup.servo().no_load_speed_rad_s();
+  const double goal = std::numbers::pi / 2;
+  const Trace tr = Drive(*w, turn, goal, 200);
+  double reached = -1, peak = 0;
+  for (size_t i = 0; i < tr.t.size(); ++i) {
+    // Never faster than the no-load speed (one step of slack for the discrete motor).
+    EXPECT_LE(tr.angle[i], speed * tr.t[i] + 1e-6) << "t=" << tr.t[i];
+    peak = std::max(peak, tr.angle[i]);
+    if (reached < 0 && tr.angle[i] >= goal - 1 * kDeg) reached = tr.t[i];
+  }
+  ASSERT_GT(reached, 0) << "never reached 89 degrees";
+  EXPECT_GE(reached, (goal - 1 * kDeg) / speed);
+  EXPECT_LT(reached, 1.0);
+  EXPECT_LT(peak - goal, 2 * kDeg);
+  EXPECT_NEAR(tr.angle.back(), goal, 0.5 * kDeg);
+  // The readouts: quantized position, speed at rest, load small without gravity.
+  EXPECT_EQ(w->present_position_units(turn), RadToAx12Units(w->angle_rad(turn)));
+  EXPECT_NEAR(w->present_position_rad(turn), w->angle_rad(turn), kAx12RadPerUnit);
+  EXPECT_NEAR(w->present_speed_rad_s(turn), 0, 0.05);
+}
+
+TEST(ServoModel, LiftsAgainstGravityAndReportsLoad) {
+  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int lift = w->servo_index("lift");
+  // Positive lift angles lower the arm (+x towards -z about +y); hold it at -0.3 rad, raised.
+  const Trace tr = Drive(*w, lift, -0.3, 150);
+  EXPECT_NEAR(tr.angle.back(), -0.3, 1 * kDeg);
+  // Holding a 50 g arm with its CoM 5 cm out takes about 0.0245 * cos(0.3) N·m, upwards.
+  const double expected = -0.05 * 9.81 * 0.05 * std::cos(0.3) / w->motor_torque_limit(lift);
+  EXPECT_NEAR(w->present_load(lift), expected, 0.2 * std::abs(expected));
+}
+
+TEST(ServoModel, CommandsPastAStopStayWithinIt) {
+  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int lift = w->servo_index("lift"), turn = w->servo_index("turn");
+  std::vector<double> targets(w->num_servos(), 0.0);
+  targets[lift] = 1.2;   // stop at 0.5
+  targets[turn] = -3.0;  // stop at -2.5
+  w->SetTargets(targets);
+  EXPECT_DOUBLE_EQ(w->target_rad(lift), 0.5);
+  EXPECT_DOUBLE_EQ(w->target_rad(turn), -2.5);
+  for (int i = 0; i < 200; ++i) {
+    w->Step();
+    EXPECT_LE(w->angle_rad(lift), 0.5 + 0.01);
+    EXPECT_GE(w->angle_rad(turn), -2.5 - 0.01);
+  }
+  // A limp servo: gravity drops the arm onto its stop, which holds it.
+  w->SetTorqueRegisters(lift, 1023, 0);
+  targets[lift] = 0;
+  w->SetTargets(targets);
+  for (int i = 0; i < 200; ++i) {
+    w->Step();
+    EXPECT_LE(w->angle_rad(lift), 0.5 + 0.01);
+  }
+  EXPECT_NEAR(w->angle_rad(lift), 0.5, 0.01);
+  EXPECT_EQ(w->present_load(lift), 0.0);
+}
+
+TEST(ServoModel, TargetUnitsAndTorqueRegisters) {
+  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int turn = w->servo_index("turn");
+  w->SetTargetUnits(turn, 512 + 100);
+  EXPECT_NEAR(w->target_rad(turn), 100 * 300.0 / 1024 * kDeg, 1e-12);
+  EXPECT_EQ(w->present_position_units(turn), 512);
+  w->SetTorqueRegisters(turn, 1023, 512);
+  EXPECT_NEAR(w->motor_torque_limit(turn), 1.62 * 512 / 1023, 1e-12);
+  w->SetTorqueRegisters(turn, 0, 1023);
+  EXPECT_EQ(w->motor_torque_limit(turn), 0.0);
+}
+
+TEST(ServoModel, BacklashDeadBandLeavesAnError) {
+  auto w = Make(With({"servo.backlash_rad=0.1"}), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int turn = w->servo_index("turn");
+  const Trace tr = Drive(*w, turn, 0.5, 200);
+  // The motor stops once the error is inside half the play.
+  EXPECT_NEAR(tr.angle.back(), 0.45, 0.5 * kDeg);
+}
+
+TEST(Accelerometers, BoardFeelsGravityAlongItsAxis) {
+  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  ASSERT_EQ(w->num_accelerometer_boards(), 1);
+  for (int i = 0; i < 50; ++i) w->Step();
+  // The rig's board points its x axis up: at rest it reads +g.
+  EXPECT_NEAR(w->accelerometers()[0], 9.81 / 11.72, 1e-3);
+  EXPECT_NEAR(w->accelerometers()[1], 0.0, 1e-3);
+}
+
+// --- determinism ---------------------------------------------------------------------------
+
+std::vector<double> Run500(const Setup& setup, uint64_t seed) {
+  auto w = Make(setup, kBioloid, seed);
+  if (!w) return {};
+  std::vector<double> targets(w->num_servos(), 0.0);
+  for (int i = 0; i < 500; ++i) {
+    const double s = std::sin(i * 0.05);
+    targets[w->servo_index("l_hip_roll")] = 0.1 * s;
+    targets[w->servo_index("r_knee")] = 0.3 * (1 + s);
+    targets[w->servo_index("l_shoulder_roll")] = 0.8 * s;
+    w->SetTargets(targets);
+    w->Step();
+  }
+  auto state = w->StateVector();
+  for (double a : w->accelerometers()) state.push_back(a);
+  for (int i = 0; i < w->num_servos(); ++i) state.push_back(w->present_load(i));
+  return state;
+}
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && !a.empty() &&
+         std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(Determinism, SameSetupAndSeedGiveIdenticalBits) {
+  const simloid::Setup setup = DefaultSetup();
+  const auto a = Run500(setup, 42);
+  const auto b = Run500(setup, 42);
+  EXPECT_TRUE(SameBits(a, b));
+}
+
+TEST(Determinism, QuickStepIsReseededPerWorld) {
+  // QuickStep draws from ODE's global generator; the same seed must replay the same bits even
+  // after another world has drawn from it in between.
+  const simloid::Setup setup = With({"simulation.solver=QUICKSTEP", "simulation.solver_iterations=20"});
+  const auto a = Run500(setup, 7);
+  Run500(setup, 8);
+  const auto b = Run500(setup, 7);
+  EXPECT_TRUE(SameBits(a, b));
+}
+
+// --- floors --------------------------------------------------------------------------------
+
+TEST(Floor, RoughFloorIsSeeded) {
+  const simloid::Setup s1 = With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=5"});
+  const simloid::Setup s2 = With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=6"});
+  auto a = Make(s1, kBioloid), b = Make(s1, kBioloid), c = Make(s2, kBioloid);
+  ASSERT_TRUE(a && b && c);
+  ASSERT_EQ(a->floor_boxes().size(), s1.simulation().floor().rough_obstacles());
+  ASSERT_EQ(a->floor_boxes().size(), c->floor_boxes().size());
+  bool all_same = true, any_diff = false;
+  for (size_t i = 0; i < a->floor_boxes().size(); ++i) {
+    const auto &x = a->floor_boxes()[i], &y = b->floor_boxes()[i], &z = c->floor_boxes()[i];
+    all_same = all_same && x.center == y.center && x.size == y.size && x.yaw == y.yaw;
+    any_diff = any_diff || x.center != z.center;
+    EXPECT_LE(x.size.z(), s1.simulation().floor().rough_max_height_m() + 1e-15);
+    EXPECT_LE(x.size.head<2>().maxCoeff(), s1.simulation().floor().rough_max_size_m() + 1e-15);
+    EXPECT_LE(x.center.head<2>().cwiseAbs().maxCoeff(),
+              s1.simulation().floor().rough_extent_m() + 1e-15);
+  }
+  EXPECT_TRUE(all_same);
+  EXPECT_TRUE(any_diff);
+  EXPECT_TRUE(Make(DefaultSetup(), kBioloid)->floor_boxes().empty());
+  // The robot starts on the clear plane and stands there.
+  std::vector<double> zeros(a->num_servos(), 0.0);
+  a->SetTargets(zeros);
+  const Eigen::Vector3d start = a->hip_position();
+  for (int i = 0; i < 200; ++i) a->Step();
+  EXPECT_LT((a->hip_position() - start).norm(), 0.02);
+}
+
+TEST(Floor, BoxFrictionModelStands) {
+  auto w = Make(With({"simulation.floor.friction_model=BOX", "simulation.floor.mu=5"}), kBioloid);
+  ASSERT_TRUE(w);
+  std::vector<double> zeros(w->num_servos(), 0.0);
+  w->SetTargets(zeros);
+  const Eigen::Vector3d start = w->hip_position();
+  for (int i = 0; i < 300; ++i) w->Step();
+  EXPECT_FALSE(w->Unstable());
+  EXPECT_LT((w->hip_position() - start).norm(), 0.02);
+}
+
+// --- any URDF of boxes, cylinders and spheres ----------------------------------------------
+
+TEST(SmallRobot, SimulatesAndRestsOnTheFloor) {
+  auto w = Make(DefaultSetup(), kData + "small_robot.urdf");
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->num_bodies(), 3);  // head and tail welded into the body
+  EXPECT_EQ(w->num_servos(), 2);
+  EXPECT_TRUE(std::isnan(w->shoulder_height()));
+  EXPECT_TRUE(std::isnan(w->feet_midpoint().x()));
+  const double start_z = w->hip_position().z();
+  // Legs forward (-0.2 rad about +y): the tripod's centre of mass moves inside its feet.
+  std::vector<double> targets = {-0.2, -0.2};
+  w->SetTargets(targets);
+  for (int i = 0; i < 300; ++i) {
+    w->Step();
+    ASSERT_FALSE(w->Unstable());
+  }
+  EXPECT_NEAR(w->angle_rad(0), -0.2, 1 * kDeg);
+  // Resting: neither sunk into the floor nor thrown.
+  EXPECT_GT(w->hip_position().z(), start_z - 0.05);
+  EXPECT_LT(w->hip_position().z(), start_z + 0.01);
+  EXPECT_GT(w->num_contacts(), 0);
+}
+
+}  // namespace
+}  // namespace simloid::sim
