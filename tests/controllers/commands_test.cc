@@ -1,6 +1,7 @@
 // evo-worker genome / controller / export-keyframes, run as users and scripts run them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include "common/json.h"
+#include "common/setup_loader.h"
+#include "worker/sim/robot_model.h"
 
 namespace simloid {
 namespace {
@@ -184,7 +187,8 @@ std::string SineGenome() {
 }
 
 // The exported file is played by the keyframe controller through the same commands: the
-// targets at the keyframe times agree with the sine controller's within one AX-12 step.
+// targets at the keyframe times agree with the sine controller's, as the servos see them
+// (clipped to the joint stops, which the export applies too), within one AX-12 step.
 void ExpectExportPlaysBack(bool period) {
   const std::string genome = SineGenome();
   const std::string out = ::testing::TempDir() + (period ? "/loop.kf" : "/walk.kf");
@@ -203,6 +207,10 @@ void ExpectExportPlaysBack(bool period) {
   ASSERT_EQ(a.rows.size(), b.rows.size());
   ASSERT_EQ(a.header, b.header);
   const double step = 300.0 / 1024 * M_PI / 180 * (1 + 1e-9);
+  auto model = sim::LoadRobotModel(ResolveModelPath("bioloid.urdf"));
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  const auto& servos = (*model)->servos();
+  ASSERT_EQ(servos.size() + 1, a.header.size());
   const double loop = 1.0;  // seconds: the genome's 1 Hz
   const long n = 10;
   int compared = 0;
@@ -213,8 +221,10 @@ void ExpectExportPlaysBack(bool period) {
     const double phase = t / unit;
     if (std::abs(phase - std::round(phase)) > 1e-6) continue;
     ++compared;
-    for (size_t j = 1; j < a.header.size(); ++j)
-      ASSERT_LE(std::abs(a.rows[k][j] - b.rows[k][j]), step) << a.header[j] << " t=" << t;
+    for (size_t j = 1; j < a.header.size(); ++j) {
+      const double clipped = std::clamp(a.rows[k][j], servos[j - 1].lower, servos[j - 1].upper);
+      ASSERT_LE(std::abs(clipped - b.rows[k][j]), step) << a.header[j] << " t=" << t;
+    }
   }
   EXPECT_GE(compared, 40);
 }
