@@ -12,6 +12,10 @@ if(EXISTS ${_m}/store/store.cc)
   target_link_libraries(simloid_store PUBLIC simloid_common PRIVATE PkgConfig::SQLITE3 simloid_warnings)
 endif()
 
+if(TARGET simloid_wire)
+  endif()
+if(EXISTS ${_m}/broker/master.cc)
+  endif()
 if(EXISTS ${_m}/broker/master.cc AND TARGET simloid_wire AND TARGET simloid_store)
   add_library(simloid_broker STATIC
     broker/master.cc

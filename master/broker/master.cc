@@ -1,0 +1,1038 @@
+#include "master/broker/master.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include <spdlog/spdlog.h>
+#include <zmq_addon.hpp>
+
+#include "common/genome_file.h"
+#include "common/setup_loader.h"
+#include "master/broker/status.h"
+#include "simloid/build_info.h"
+#include "worker/net/wire.h"
+
+#if SIMLOID_HAVE_CONTROLLERS
+#include "worker/controllers/controller_registry.h"
+#endif
+
+namespace simloid::master {
+namespace {
+
+using std::chrono::duration;
+using std::chrono::duration_cast;
+using std::chrono::milliseconds;
+
+// Messages read per loop turn before dispatching and housekeeping get their turn.
+constexpr int kMaxReadsPerTurn = 4096;
+// Weight of the newest sample in the rate and episode-time averages.
+constexpr double kEwmaWeight = 0.3;
+
+bool BitEqual(double a, double b) {
+  if (std::isnan(a) && std::isnan(b)) return true;
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// How to log a peer's bad messages: the first few, then powers of two, so a flood of garbage
+// cannot fill the disk with the log.
+bool ShouldLog(uint64_t count) { return count <= 5 || (count & (count - 1)) == 0; }
+
+std::string FormatFitness(double f) {
+  if (std::isnan(f)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", f);
+  return buf;
+}
+
+Result<std::vector<evo::Gene>> LayoutFor(const Setup& setup) {
+#if SIMLOID_HAVE_CONTROLLERS
+  auto specs = GenomeLayoutForSetup(setup);
+  if (!specs.ok()) return specs.error();
+  std::vector<evo::Gene> genes;
+  for (const GeneSpec& g : *specs) genes.push_back({g.name, g.min, g.max, g.init});
+  if (genes.empty()) {
+    return MakeError("controller '" + setup.controller().type() +
+                     "' has no genes: nothing to evolve (use sine or neural_oscillator)");
+  }
+  return genes;
+#else
+  (void)setup;
+  return MakeError("this evo-master was built without the controllers (gene layouts)");
+#endif
+}
+
+}  // namespace
+
+Master::Master(MasterOptions options, std::unique_ptr<store::Store> store)
+    : options_(std::move(options)),
+      store_(std::move(store)),
+      socket_(ctx_, zmq::socket_type::router) {}
+
+Master::~Master() {
+  if (store_ && store_->in_transaction()) {
+    if (Status s = CommitBatch(); !s.ok()) spdlog::error("{}", s.error().message);
+  }
+}
+
+Result<std::unique_ptr<Master>> Master::Create(const MasterOptions& options) {
+  auto store = store::Store::Open(options.db_path, store::Store::Mode::kReadWrite);
+  if (!store.ok()) return store.error();
+  std::unique_ptr<Master> m(new Master(options, std::move(*store)));
+  if (Status s = m->LoadRuns(); !s.ok()) return s.error();
+  if (Status s = m->Bind(); !s.ok()) return s.error();
+  if (Status s = m->EnsureBatch(); !s.ok()) return s.error();
+  m->Write(m->store_->SetMeta("endpoint", m->endpoint_));
+  m->Write(m->store_->AddEvent(std::nullopt, "master_start",
+                               std::string(build::kBuildId) + " at " + m->endpoint_));
+  if (Status s = m->CommitBatch(); !s.ok()) return s.error();
+  return m;
+}
+
+Status Master::Bind() {
+  try {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::maxmsgsize, net::kTransportMaxMessageBytes);
+    // Deep queues: a burst of thousands of results must wait, not be dropped.
+    socket_.set(zmq::sockopt::rcvhwm, 1000000);
+    socket_.set(zmq::sockopt::sndhwm, 1000000);
+    socket_.bind(options_.bind);
+    endpoint_ = net::ConnectableEndpoint(socket_.get(zmq::sockopt::last_endpoint));
+  } catch (const zmq::error_t& e) {
+    return MakeError("cannot listen on " + options_.bind + ": " + e.what());
+  }
+  return Status::Ok();
+}
+
+// --- Runs: loading, adding. ---
+
+Status Master::LoadRuns() {
+  auto runs = store_->Runs();
+  if (!runs.ok()) return runs.error();
+  if (Status s = EnsureBatch(); !s.ok()) return s;
+  for (const store::RunRecord& r : *runs) {
+    if (r.state != "running" && r.state != "paused") continue;
+    if (Status s = LoadRun(r); !s.ok()) {
+      // One unreadable run must not keep the others from resuming.
+      spdlog::error("run {} '{}' cannot resume: {}", r.id, r.name, s.error().message);
+      Write(store_->AddEvent(r.id, "error", s.error().message));
+      continue;
+    }
+    Write(store_->AddEvent(r.id, "resume", "generation " + std::to_string(r.generation)));
+    spdlog::info("run {} '{}': resuming at generation {} ({})", r.id, r.name, r.generation,
+                 r.state);
+  }
+  return CommitBatch();
+}
+
+Status Master::LoadRun(const store::RunRecord& record) {
+  auto setup = ParseSetupText(record.setup_text, "run " + std::to_string(record.id));
+  if (!setup.ok()) return setup.error();
+  auto layout = LayoutFor(*setup);
+  if (!layout.ok()) return layout.error();
+  auto inds = store_->Individuals(record.id, record.generation);
+  if (!inds.ok()) return inds.error();
+  if (inds->size() != setup->evolution().population()) {
+    return MakeError("generation " + std::to_string(record.generation) + " has " +
+                     std::to_string(inds->size()) + " individuals, the setup says " +
+                     std::to_string(setup->evolution().population()));
+  }
+  auto generations = store_->Generations(record.id);
+  if (!generations.ok()) return generations.error();
+
+  LiveRun run;
+  run.record = record;
+  run.setup = std::move(*setup);
+  run.layout = std::move(*layout);
+  run.generation = record.generation;
+  run.episode_seed = evo::EpisodeSeed(run.setup, run.generation);
+  run.generation_started = Clock::now();
+  run.generation_started_at = store::UnixNow();
+  for (const auto& g : *generations) {
+    if (g.generation == record.generation) {
+      run.generation_started_at = g.started_at;
+      run.generation_evaluations = g.evaluations;
+    }
+  }
+  for (const store::IndividualRecord& i : *inds) {
+    Individual ind;
+    ind.genome = i.genome;
+    ind.attempts = i.attempts;
+    ind.worker = i.worker;
+    ind.build_id = i.build_id;
+    if (i.status == "done") {
+      ind.state = Individual::State::kDone;
+      ind.fitness = i.fitness.value_or(std::nan(""));
+    } else if (i.status == "failed") {
+      ind.state = Individual::State::kFailed;
+      ind.fitness = std::nan("");
+    } else {
+      ++run.remaining;
+    }
+    run.individuals.push_back(std::move(ind));
+  }
+  for (uint32_t k = 0; k < run.individuals.size(); ++k) {
+    if (run.individuals[k].state == Individual::State::kPending) {
+      run.queue.push_back(k);
+      run.individuals[k].queued = true;
+    }
+  }
+  const int64_t id = record.id;
+  setups_by_hash_[record.setup_hash] = record.setup_text;
+  runs_[id] = std::move(run);
+  served_.push_back(id);
+  // All results durable but no transition: cannot happen (one transaction), except for a run
+  // whose every individual was inherited; complete it now.
+  if (runs_[id].remaining == 0) return CompleteGeneration(runs_[id]);
+  return Status::Ok();
+}
+
+Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
+  const Init& init = setup.evolution().init();
+  std::vector<double> genome;
+  if (init.type() == Init::GENOME_FILE) {
+    auto g = ReadGenomeFile(init.genome_file());
+    if (!g.ok()) return g.error();
+    genome = std::move(*g);
+  } else if (init.type() == Init::RUN_BEST) {
+    auto other = store_->FindRun(init.run());
+    if (!other.ok()) return MakeError("evolution.init.run: " + other.error().message);
+    auto best = store_->Best(other->id);
+    if (!best.ok()) return best.error();
+    if (!best->has_value()) {
+      return MakeError("evolution.init.run: run '" + init.run() +
+                       "' has no completed generation yet");
+    }
+    genome = (*best)->genome;
+  } else {
+    return genome;
+  }
+#if SIMLOID_HAVE_CONTROLLERS
+  auto lifted = LiftGenome(setup, init.from_harmonics(), genome);
+  if (!lifted.ok()) return lifted.error();
+  return std::move(*lifted);
+#else
+  return genome;
+#endif
+}
+
+Result<int64_t> Master::AddRun(const Setup& setup) {
+  if (Status s = ValidateSetup(setup, "setup"); !s.ok()) return s.error();
+  auto layout = LayoutFor(setup);
+  if (!layout.ok()) return layout.error();
+  auto base = StartingGenome(setup);
+  if (!base.ok()) return base.error();
+  auto population = evo::InitialPopulation(setup.evolution(), *layout, setup.seed(), *base);
+  if (!population.ok()) return population.error();
+
+  store::RunRecord record;
+  record.name = setup.name().empty() ? "run" : setup.name();
+  record.setup_text = SetupToText(setup);
+  record.setup_hash = SetupHash(setup);
+  record.seed = setup.seed();
+  record.created_at = store::UnixNow();
+
+  // The run, its generation 0 and its start event: one transaction.
+  if (Status s = EnsureBatch(); !s.ok()) return s.error();
+  auto id = store_->AddRun(record);
+  if (!id.ok()) return id.error();
+  record.id = *id;
+
+  LiveRun run;
+  run.record = record;
+  run.setup = setup;
+  run.layout = std::move(*layout);
+  const int64_t run_id = *id;
+  setups_by_hash_[record.setup_hash] = record.setup_text;
+  runs_[run_id] = std::move(run);
+  served_.push_back(run_id);
+  if (Status s = StartGeneration(runs_[run_id], 0, std::move(*population)); !s.ok())
+    return s.error();
+  Write(store_->AddEvent(run_id, "start",
+                         "population " + std::to_string(setup.evolution().population()) +
+                             ", " + std::to_string(runs_[run_id].layout.size()) + " genes"));
+  if (Status s = CommitBatch(); !s.ok()) return s.error();
+  spdlog::info("run {} '{}': added ({} individuals, {} genes, seed {})", run_id, record.name,
+               setup.evolution().population(), runs_[run_id].layout.size(), setup.seed());
+  return run_id;
+}
+
+// --- Generations. ---
+
+Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next) {
+  run.generation = generation;
+  run.record.generation = generation;
+  run.episode_seed = evo::EpisodeSeed(run.setup, generation);
+  run.generation_started = Clock::now();
+  run.generation_started_at = store::UnixNow();
+  run.generation_evaluations = 0;
+  run.individuals.clear();
+  run.queue.clear();
+  run.remaining = 0;
+  run.dirty = true;
+
+  store::GenerationRecord g;
+  g.generation = generation;
+  g.started_at = run.generation_started_at;
+  Write(store_->PutGeneration(run.record.id, g));
+  for (uint32_t k = 0; k < next.size(); ++k) {
+    evo::Individual& src = next[k];
+    store::IndividualRecord rec;
+    rec.index = k;
+    rec.genome = src.genome;
+    rec.origin = evo::OriginName(src.origin);
+    rec.parent_a = src.parent_a;
+    rec.parent_b = src.parent_b;
+    rec.mutated = src.mutated;
+    rec.episode_seed = run.episode_seed;
+    Individual ind;
+    ind.genome = std::move(src.genome);
+    if (src.inherited_fitness) {
+      // A survivor: same genome, same episode seed, so its fitness still holds.
+      ind.state = std::isnan(*src.inherited_fitness) ? Individual::State::kFailed
+                                                     : Individual::State::kDone;
+      ind.fitness = *src.inherited_fitness;
+      rec.status = ind.state == Individual::State::kDone ? "done" : "failed";
+      rec.fitness = *src.inherited_fitness;
+    } else {
+      ++run.remaining;
+      run.queue.push_back(k);
+      ind.queued = true;
+    }
+    Write(store_->InsertIndividual(run.record.id, generation, rec));
+    run.individuals.push_back(std::move(ind));
+  }
+  return fatal_ ? Status(*fatal_) : Status::Ok();
+}
+
+Status Master::CompleteGeneration(LiveRun& run) {
+  // A loop, not recursion: with selection == population nothing is re-evaluated and
+  // generations complete back to back.
+  while (run.remaining == 0 && run.live()) {
+    std::vector<double> fitness;
+    std::vector<std::vector<double>> genomes;
+    for (const Individual& i : run.individuals) {
+      fitness.push_back(i.state == Individual::State::kDone ? i.fitness : std::nan(""));
+      genomes.push_back(i.genome);
+    }
+    const evo::GenerationStats stats = evo::Summarize(fitness);
+    const double seconds =
+        duration<double>(Clock::now() - run.generation_started).count();
+    const double rate = seconds > 0 ? run.generation_evaluations / seconds : 0;
+    if (run.generation_evaluations > 0) {
+      run.record.evals_per_second = run.record.evals_per_second == 0
+                                        ? rate
+                                        : kEwmaWeight * rate +
+                                              (1 - kEwmaWeight) * run.record.evals_per_second;
+    }
+    store::GenerationRecord g;
+    g.generation = run.generation;
+    g.state = "done";
+    if (stats.scored) {
+      g.best = stats.best;
+      g.mean = stats.mean;
+      g.min = stats.min;
+      g.best_index = stats.best_index;
+    }
+    g.evaluations = run.generation_evaluations;
+    g.started_at = run.generation_started_at;
+    g.finished_at = store::UnixNow();
+    Write(store_->PutGeneration(run.record.id, g));
+    run.record.best_fitness = g.best;
+    run.record.mean_fitness = g.mean;
+    run.dirty = true;
+    spdlog::info("run {} '{}' gen {}: best {} mean {} min {} ({:.0f} evals/s)", run.record.id,
+                 run.record.name, run.generation, FormatFitness(stats.best),
+                 FormatFitness(stats.mean), FormatFitness(stats.min), rate);
+
+    const evo::StopReason stop = evo::StopAfter(run.setup.evolution(), run.generation, stats.best);
+    if (stop != evo::StopReason::kNone) {
+      Write(SetRunState(run, "finished", evo::StopReasonName(stop)));
+      break;
+    }
+    auto next = evo::NextGeneration(run.setup.evolution(), run.layout, run.setup.seed(),
+                                    run.generation, genomes, fitness);
+    if (Status s = StartGeneration(run, run.generation + 1, std::move(next)); !s.ok()) return s;
+  }
+  return fatal_ ? Status(*fatal_) : Status::Ok();
+}
+
+Status Master::SetRunState(LiveRun& run, const std::string& state, const std::string& reason) {
+  run.record.state = state;
+  run.dirty = true;
+  if (state == "finished" || state == "stopped") {
+    run.record.finished_at = store::UnixNow();
+    run.record.stop_reason = reason;
+    run.queue.clear();
+    for (Individual& i : run.individuals) i.queued = false;
+    spdlog::info("run {} '{}': {} ({}) after generation {}", run.record.id, run.record.name,
+                 state, reason, run.generation);
+  }
+  Write(store_->AddEvent(run.record.id, state == "running" ? "resume" : state, reason));
+  return fatal_ ? Status(*fatal_) : Status::Ok();
+}
+
+// --- The batch (group commit). ---
+
+Status Master::Write(const Status& s) {
+  if (!s.ok() && !fatal_) {
+    spdlog::critical("database write failed: {}", s.error().message);
+    fatal_ = s.error();
+  }
+  return s;
+}
+
+Status Master::EnsureBatch() {
+  if (store_->in_transaction()) return Status::Ok();
+  batch_opened_ = Clock::now();
+  batch_results_ = 0;
+  return Write(store_->Begin());
+}
+
+Status Master::CommitBatch() {
+  if (!store_->in_transaction()) return Status::Ok();
+  if (fatal_) {
+    store_->Rollback();
+    return *fatal_;
+  }
+  for (auto& [id, run] : runs_) {
+    if (!run.dirty) continue;
+    Write(store_->UpdateRun(run.record));
+    run.dirty = false;
+  }
+  if (Status s = Write(store_->Commit()); !s.ok()) return s;
+  // Durable now: tell the workers.
+  for (auto& [id, peer] : peers_) {
+    if (peer.acks.empty()) continue;
+    wire::Envelope e;
+    for (const wire::ItemKey& k : peer.acks) *e.mutable_ack()->add_keys() = k;
+    peer.acks.clear();
+    Send(id, e);
+  }
+  batch_results_ = 0;
+  // Finished runs leave memory once their final state is durable.
+  for (auto it = runs_.begin(); it != runs_.end();) {
+    if (!it->second.live()) {
+      // Its leases go too: their results would be stale anyway.
+      for (auto l = leases_.begin(); l != leases_.end();) {
+        auto cur = l++;
+        if (cur->second.run == it->first) ReleaseLease(cur->first);
+      }
+      it = runs_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return Status::Ok();
+}
+
+// --- Messages. ---
+
+void Master::Send(const std::string& peer, const wire::Envelope& e) {
+  const std::string bytes = net::Encode(e);
+  try {
+    socket_.send(zmq::buffer(peer), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+    socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+  } catch (const zmq::error_t& err) {
+    spdlog::warn("send to peer {} failed: {}", net::PeerName(peer), err.what());
+  }
+  auto it = peers_.find(peer);
+  if (it != peers_.end()) it->second.last_sent = Clock::now();
+}
+
+void Master::Receive() {
+  for (int n = 0; n < kMaxReadsPerTurn; ++n) {
+    std::vector<zmq::message_t> frames;
+    zmq::recv_result_t got;
+    try {
+      got = zmq::recv_multipart(socket_, std::back_inserter(frames), zmq::recv_flags::dontwait);
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) spdlog::warn("receive failed: {}", e.what());
+      return;
+    }
+    if (!got) return;
+    const std::string peer = frames.empty() ? std::string() : frames[0].to_string();
+    auto bad = [&](const std::string& why) {
+      uint64_t& count = bad_messages_[peer];
+      ++count;
+      if (ShouldLog(count))
+        spdlog::warn("peer {}: {}; dropped ({} so far)", net::PeerName(peer), why, count);
+    };
+    if (frames.size() != 2) {
+      bad("message of " + std::to_string(frames.size() - 1) + " frames, expected 1");
+      continue;
+    }
+    uint32_t version = 0;
+    auto e = net::Decode(frames[1].data(), frames[1].size(), &version);
+    if (!e.ok()) {
+      bad(e.error().message);
+      if (version != 0 && version != net::kProtocolVersion) {
+        wire::Envelope reject;
+        reject.mutable_reject()->set_reason(e.error().message);
+        reject.mutable_reject()->set_master_version(net::kProtocolVersion);
+        Send(peer, reject);
+      }
+      continue;
+    }
+    auto it = peers_.find(peer);
+    if (it != peers_.end()) it->second.last_heard = Clock::now();  // any message is a heartbeat
+    Handle(peer, *e);
+  }
+}
+
+void Master::Handle(const std::string& peer, const wire::Envelope& e) {
+  const bool known = peers_.count(peer) > 0;
+  switch (e.body_case()) {
+    case wire::Envelope::kHello:
+      HandleHello(peer, e.hello());
+      return;
+    case wire::Envelope::kControlRequest:
+      HandleControl(peer, e.control_request());
+      return;
+    case wire::Envelope::kResult:
+      // Results count from anyone: they are keyed by individual, not by session, and after a
+      // master restart this saves a round of recomputation.
+      HandleResult(peer, e.result());
+      break;
+    case wire::Envelope::kSetupRequest: {
+      wire::Envelope reply;
+      auto it = setups_by_hash_.find(e.setup_request().hash());
+      reply.mutable_setup_reply()->set_hash(e.setup_request().hash());
+      if (it != setups_by_hash_.end()) reply.mutable_setup_reply()->set_text(it->second);
+      Send(peer, reply);
+      break;
+    }
+    case wire::Envelope::kCredit:
+      if (known) peers_[peer].credit += e.credit().n();
+      break;
+    case wire::Envelope::kGoodbye:
+      if (known) HandleGoodbye(peer, e.goodbye());
+      return;  // never answer a goodbye with rehello
+    case wire::Envelope::kHeartbeat:
+      break;
+    default: {
+      uint64_t& count = bad_messages_[peer];
+      if (ShouldLog(++count))
+        spdlog::warn("peer {}: unexpected message type {}; dropped", net::PeerName(peer),
+                     static_cast<int>(e.body_case()));
+      return;
+    }
+  }
+  if (!known) {
+    wire::Envelope r;
+    r.mutable_rehello();
+    Send(peer, r);
+  }
+}
+
+void Master::HandleHello(const std::string& id, const wire::Hello& hello) {
+  if (peers_.count(id)) DropPeer(id, "said hello again");
+  Peer& p = peers_[id];
+  p.id = id;
+  p.name = hello.name().empty() ? net::PeerName(id) : hello.name();
+  p.host = hello.host();
+  p.build_id = hello.build_id();
+  p.pid = hello.pid();
+  p.cores = hello.cores();
+  p.credit = std::min<uint32_t>(hello.credit(), 1u << 16);
+  p.last_heard = p.last_sent = Clock::now();
+  p.first_seen = store::UnixNow();
+  spdlog::info("worker {} attached ({} pid {}, {}, credit {})", p.name, p.host, p.pid,
+               p.build_id, p.credit);
+  wire::Envelope w;
+  w.mutable_welcome()->set_build_id(build::kBuildId);
+  w.mutable_welcome()->set_heartbeat_ms(static_cast<uint32_t>(net::kHeartbeatInterval.count()));
+  w.mutable_welcome()->set_liveness(net::kHeartbeatLiveness);
+  Send(id, w);
+  if (EnsureBatch().ok()) Write(TouchWorker(p, true));
+}
+
+Status Master::TouchWorker(const Peer& p, bool attached) {
+  store::WorkerRecord w;
+  w.name = p.name;
+  w.host = p.host;
+  w.build_id = p.build_id;
+  w.pid = p.pid;
+  w.cores = p.cores;
+  w.first_seen = p.first_seen;
+  w.last_seen = store::UnixNow();
+  w.evaluations = p.evaluations;
+  w.evals_per_second = p.rate;
+  w.attached = attached;
+  return store_->PutWorker(w);
+}
+
+void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
+  auto pit = peers_.find(peer_id);
+  Peer* peer = pit == peers_.end() ? nullptr : &pit->second;
+  // This peer's lease on the item ends, whatever the result says; released at the end, once
+  // the outcome is known, so that an accepted item is not re-queued in between.
+  uint64_t lease_id = 0;
+  if (peer) {
+    peer->credit += std::min<uint32_t>(r.credit(), 1u << 16);
+    for (uint64_t lid : peer->leases) {
+      auto l = leases_.find(lid);
+      if (l != leases_.end() && l->second.run == static_cast<int64_t>(r.key().run()) &&
+          l->second.generation == r.key().generation() && l->second.index == r.key().index()) {
+        lease_id = lid;
+        break;
+      }
+    }
+  }
+  struct ReleaseAtEnd {
+    Master* m;
+    uint64_t id;
+    ~ReleaseAtEnd() {
+      if (id) m->ReleaseLease(id);
+    }
+  } release{this, lease_id};
+  if (!EnsureBatch().ok()) return;
+  auto ack = [&] {
+    if (peer) peer->acks.push_back(r.key());
+  };
+  auto rit = runs_.find(static_cast<int64_t>(r.key().run()));
+  if (rit == runs_.end() || !rit->second.live() || r.key().generation() != rit->second.generation ||
+      r.key().index() >= rit->second.individuals.size()) {
+    if (rit != runs_.end()) {
+      ++rit->second.record.stale;
+      rit->second.dirty = true;
+    }
+    ack();
+    return;
+  }
+  LiveRun& run = rit->second;
+  Individual& ind = run.individuals[r.key().index()];
+  const std::string worker = peer ? peer->name : net::PeerName(peer_id);
+  const std::string build = peer ? peer->build_id : std::string("?");
+
+  if (!r.error().empty()) {
+    // Counted as an attempt; the lease release re-queues it.
+    spdlog::warn("{} on {}: episode failed: {}", worker, net::KeyName(r.key()), r.error());
+    ack();
+    return;
+  }
+  if (ind.state != Individual::State::kPending) {
+    ++run.record.duplicates;
+    run.dirty = true;
+    if (!BitEqual(ind.fitness, r.fitness())) {
+      char detail[512];
+      std::snprintf(detail, sizeof detail,
+                    "%s: fitness %.17g from %s (build %s) vs %.17g from %s (build %s)",
+                    net::KeyName(r.key()).c_str(), ind.fitness, ind.worker.c_str(),
+                    ind.build_id.c_str(), r.fitness(), worker.c_str(), build.c_str());
+      spdlog::warn("nondeterminism: {}", detail);
+      Write(store_->AddEvent(run.record.id, "nondeterminism", detail));
+    }
+    ack();
+    return;
+  }
+
+  // The first result: it counts.
+  ind.state = Individual::State::kDone;
+  ind.fitness = r.fitness();
+  ind.worker = worker;
+  ind.build_id = build;
+  ind.queued = false;
+  store::IndividualRecord rec;
+  rec.index = r.key().index();
+  rec.status = "done";
+  rec.fitness = r.fitness();
+  rec.attempts = std::max(ind.attempts, r.attempt());
+  rec.worker = worker;
+  rec.build_id = build;
+  rec.abort_reason = r.aborted() ? r.abort_reason() : std::string();
+  rec.steps = r.steps();
+  rec.sim_seconds = r.sim_seconds();
+  rec.wall_seconds = r.wall_seconds();
+  rec.finished_at = store::UnixNow();
+  Write(store_->UpdateIndividualResult(run.record.id, run.generation, rec));
+  ++batch_results_;
+  ++run.record.evaluations;
+  ++run.generation_evaluations;
+  ++total_evaluations_;
+  run.dirty = true;
+  run.mean_episode_seconds =
+      run.mean_episode_seconds == 0
+          ? r.wall_seconds()
+          : kEwmaWeight * r.wall_seconds() + (1 - kEwmaWeight) * run.mean_episode_seconds;
+  if (peer) {
+    ++peer->evaluations;
+    ++peer->window_evaluations;
+  }
+  ack();
+  --run.remaining;
+  if (run.remaining == 0) CompleteGeneration(run);
+}
+
+void Master::HandleGoodbye(const std::string& id, const wire::Goodbye& goodbye) {
+  Peer& p = peers_[id];
+  spdlog::info("worker {} detached ({} items returned)", p.name, goodbye.returned_size());
+  DropPeer(id, "");
+}
+
+void Master::DropPeer(const std::string& id, const std::string& why) {
+  auto it = peers_.find(id);
+  if (it == peers_.end()) return;
+  if (!why.empty()) spdlog::warn("worker {}: {}; its {} items go back to the queue", it->second.name, why,
+                                 it->second.leases.size());
+  std::vector<uint64_t> leases = it->second.leases;
+  for (uint64_t lid : leases) ReleaseLease(lid);
+  if (EnsureBatch().ok()) Write(TouchWorker(it->second, false));
+  // Acks still owed go out now; the peer may be gone, then they are dropped silently.
+  if (!it->second.acks.empty() && !store_->in_transaction()) it->second.acks.clear();
+  peers_.erase(it);
+}
+
+void Master::HandleControl(const std::string& peer, const wire::ControlRequest& req) {
+  wire::Envelope reply;
+  wire::ControlReply* r = reply.mutable_control_reply();
+  r->set_id(req.id());
+  r->set_ok(true);
+  switch (req.command()) {
+    case wire::ControlRequest::STATUS:
+      r->set_json(json::Dump(StatusJson(), -1));
+      break;
+    case wire::ControlRequest::PAUSE:
+    case wire::ControlRequest::RESUME:
+    case wire::ControlRequest::STOP: {
+      LiveRun* run = FindRun(req.run());
+      if (!run) {
+        r->set_ok(false);
+        r->set_error("no unfinished run named or numbered '" + req.run() + "'");
+        break;
+      }
+      if (!EnsureBatch().ok()) {
+        r->set_ok(false);
+        r->set_error("database unavailable");
+        break;
+      }
+      const char* state = req.command() == wire::ControlRequest::PAUSE    ? "paused"
+                          : req.command() == wire::ControlRequest::RESUME ? "running"
+                                                                          : "stopped";
+      if (run->record.state != state) SetRunState(*run, state, "command");
+      spdlog::info("run {} '{}': {} on command", run->record.id, run->record.name, state);
+      // The change is durable before the reply says so.
+      if (Status s = CommitBatch(); !s.ok()) {
+        r->set_ok(false);
+        r->set_error(s.error().message);
+      }
+      if (std::string(state) == "running") Dispatch();
+      break;
+    }
+    default:
+      r->set_ok(false);
+      r->set_error("unknown command");
+  }
+  Send(peer, reply);
+}
+
+Master::LiveRun* Master::FindRun(const std::string& key) {
+  const bool numeric = !key.empty() && key.find_first_not_of("0123456789") == std::string::npos;
+  if (numeric) {
+    auto it = runs_.find(std::stoll(key));
+    if (it != runs_.end()) return &it->second;
+  }
+  LiveRun* found = nullptr;
+  for (auto& [id, run] : runs_)
+    if (run.record.name == key) found = &run;  // the newest of that name
+  return found;
+}
+
+// --- Dispatch, leases. ---
+
+void Master::Requeue(LiveRun& run, uint32_t index) {
+  Individual& ind = run.individuals[index];
+  if (ind.state != Individual::State::kPending || ind.queued || ind.live_leases > 0) return;
+  if (!run.live()) return;
+  if (ind.attempts >= kMaxAttempts) {
+    ind.state = Individual::State::kFailed;
+    ind.fitness = std::nan("");
+    store::IndividualRecord rec;
+    rec.index = index;
+    rec.status = "failed";
+    rec.attempts = ind.attempts;
+    rec.finished_at = store::UnixNow();
+    if (!EnsureBatch().ok()) return;
+    Write(store_->UpdateIndividualResult(run.record.id, run.generation, rec));
+    const std::string detail = "gen " + std::to_string(run.generation) + " #" +
+                               std::to_string(index) + ": no result after " +
+                               std::to_string(ind.attempts) + " attempts";
+    spdlog::error("run {} '{}': {}", run.record.id, run.record.name, detail);
+    Write(store_->AddEvent(run.record.id, "failed", detail));
+    --run.remaining;
+    if (run.remaining == 0) CompleteGeneration(run);
+    return;
+  }
+  // To the front: it has waited longest.
+  run.queue.push_front(index);
+  ind.queued = true;
+  if (EnsureBatch().ok())
+    Write(store_->UpdateAttempts(run.record.id, run.generation, index, ind.attempts));
+}
+
+void Master::ReleaseLease(uint64_t lease_id) {
+  auto it = leases_.find(lease_id);
+  if (it == leases_.end()) return;
+  const Lease lease = it->second;
+  leases_.erase(it);
+  auto p = peers_.find(lease.peer);
+  if (p != peers_.end()) {
+    auto& v = p->second.leases;
+    v.erase(std::remove(v.begin(), v.end(), lease_id), v.end());
+  }
+  auto r = runs_.find(lease.run);
+  if (r == runs_.end() || r->second.generation != lease.generation) return;
+  Individual& ind = r->second.individuals[lease.index];
+  if (ind.live_leases > 0) --ind.live_leases;
+  // The last lease of an item still without result: back to the queue (or failed).
+  if (ind.live_leases == 0) Requeue(r->second, lease.index);
+}
+
+void Master::SendWork(Peer& peer, LiveRun& run, uint32_t index) {
+  Individual& ind = run.individuals[index];
+  ++ind.attempts;
+  ++ind.live_leases;
+  const auto now = Clock::now();
+  const double wall_limit = run.setup.task().wall_limit_seconds();
+  // Items queued at the worker wait for the ones before them.
+  const auto lease_length =
+      duration_cast<milliseconds>(duration<double>(wall_limit) + kLeaseGrace) *
+      static_cast<int64_t>(1 + peer.leases.size());
+  const uint64_t lid = next_lease_++;
+  leases_[lid] = Lease{run.record.id, run.generation, index, peer.id, now, now + lease_length};
+  peer.leases.push_back(lid);
+  --peer.credit;
+
+  wire::Envelope e;
+  wire::Work* w = e.mutable_work();
+  w->mutable_key()->set_run(static_cast<uint64_t>(run.record.id));
+  w->mutable_key()->set_generation(run.generation);
+  w->mutable_key()->set_index(index);
+  w->set_attempt(ind.attempts);
+  w->mutable_genome()->Add(ind.genome.begin(), ind.genome.end());
+  w->set_setup_hash(run.record.setup_hash);
+  w->set_episode_seed(run.episode_seed);
+  w->set_lease_ms(static_cast<uint32_t>(std::min<int64_t>(lease_length.count(), UINT32_MAX)));
+  Send(peer.id, e);
+}
+
+bool Master::DispatchOne(Peer& peer, bool backups) {
+  // Fair share: runs take turns, starting after the one served last.
+  std::vector<LiveRun*> order;
+  for (auto& [id, run] : runs_)
+    if (run.active()) order.push_back(&run);
+  if (order.empty()) return false;
+  for (size_t k = 0; k < order.size(); ++k) {
+    LiveRun& run = *order[(rr_run_ + k) % order.size()];
+    while (!run.queue.empty()) {
+      const uint32_t index = run.queue.front();
+      run.queue.pop_front();
+      Individual& ind = run.individuals[index];
+      if (!ind.queued) continue;
+      ind.queued = false;
+      if (ind.state != Individual::State::kPending) continue;
+      SendWork(peer, run, index);
+      rr_run_ = (rr_run_ + k + 1) % order.size();
+      return true;
+    }
+  }
+  if (!backups) return false;
+  // Nothing queued anywhere: a backup copy of the oldest eligible lease.
+  const auto now = Clock::now();
+  for (auto& [lid, lease] : leases_) {
+    if (now - lease.dispatched < kBackupMinAge) break;  // every later lease is younger
+    if (lease.peer == peer.id) continue;
+    auto r = runs_.find(lease.run);
+    if (r == runs_.end() || !r->second.active() || r->second.generation != lease.generation)
+      continue;
+    LiveRun& run = r->second;
+    Individual& ind = run.individuals[lease.index];
+    if (ind.state != Individual::State::kPending || ind.live_leases >= kMaxCopies) continue;
+    if (now - lease.dispatched < duration<double>(2 * run.mean_episode_seconds)) continue;
+    bool mine = false;
+    for (uint64_t other : peer.leases) {
+      const Lease& o = leases_[other];
+      mine |= o.run == lease.run && o.generation == lease.generation && o.index == lease.index;
+    }
+    if (mine) continue;
+    SendWork(peer, run, lease.index);
+    return true;
+  }
+  return false;
+}
+
+void Master::Dispatch() {
+  // Every peer with credit gets work until the work or the credit runs out; peers take turns
+  // one item at a time so that no worker hoards a generation.
+  bool progress = true;
+  while (progress) {
+    progress = false;
+    for (auto& [id, peer] : peers_) {
+      if (peer.credit == 0) continue;
+      if (DispatchOne(peer, false)) progress = true;
+    }
+  }
+}
+
+void Master::Housekeeping() {
+  const auto now = Clock::now();
+  if (!EnsureBatch().ok()) return;
+  // Silent peers are gone; their items go back.
+  std::vector<std::string> silent;
+  for (auto& [id, peer] : peers_)
+    if (now - peer.last_heard > net::kLiveness) silent.push_back(id);
+  for (const std::string& id : silent)
+    DropPeer(id, "silent for " + std::to_string(net::kLiveness.count()) + " ms");
+  // Expired leases.
+  std::vector<uint64_t> expired;
+  for (auto& [lid, lease] : leases_)
+    if (now > lease.deadline) expired.push_back(lid);
+  for (uint64_t lid : expired) {
+    const Lease lease = leases_[lid];
+    spdlog::warn("lease of run {} gen {} #{} by {} expired", lease.run, lease.generation,
+                 lease.index, peers_.count(lease.peer) ? peers_[lease.peer].name : "?");
+    ReleaseLease(lid);
+  }
+  // Items without any live lease go back to the queue (after a drop, an expiry, a goodbye).
+  for (auto& [id, run] : runs_) {
+    if (!run.active() && run.record.state != "paused") continue;
+    for (uint32_t k = 0; k < run.individuals.size(); ++k) {
+      const Individual& ind = run.individuals[k];
+      if (ind.state == Individual::State::kPending && !ind.queued && ind.live_leases == 0)
+        Requeue(run, k);
+    }
+  }
+  Dispatch();
+  // Backups for idle workers.
+  for (auto& [id, peer] : peers_)
+    while (peer.credit > 0 && DispatchOne(peer, true)) {
+    }
+  // Heartbeats to peers we have not sent anything to for an interval.
+  for (auto& [id, peer] : peers_) {
+    if (now - peer.last_sent >= net::kHeartbeatInterval) {
+      wire::Envelope hb;
+      hb.mutable_heartbeat();
+      Send(id, hb);
+    }
+  }
+  // Worker rates, and their rows for status readers.
+  const double window = duration<double>(now - last_rate_).count();
+  if (window >= 1.0) {
+    for (auto& [id, peer] : peers_) {
+      const double rate = peer.window_evaluations / window;
+      peer.rate = peer.rate == 0 ? rate : kEwmaWeight * rate + (1 - kEwmaWeight) * peer.rate;
+      peer.window_evaluations = 0;
+    }
+    last_rate_ = now;
+  }
+  if (now - last_touch_ >= kWorkerTouchInterval) {
+    for (auto& [id, peer] : peers_) Write(TouchWorker(peer, true));
+    last_touch_ = now;
+  }
+}
+
+Status Master::Run() {
+  last_tick_ = last_touch_ = last_rate_ = Clock::now();
+  Dispatch();
+  while (!stop_requested_.load() && !fatal_) {
+    if (options_.exit_when_done && AllDone()) break;
+    // Sleep until a message, the batch's commit time, or the next tick.
+    const auto now = Clock::now();
+    auto wait = kTick - (now - last_tick_);
+    if (store_->in_transaction()) wait = std::min<Clock::duration>(wait, kCommitInterval - (now - batch_opened_));
+    const auto timeout = std::max<milliseconds>(milliseconds(0), duration_cast<milliseconds>(wait));
+    zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}};
+    try {
+      zmq::poll(items, 1, timeout);
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) spdlog::warn("poll: {}", e.what());
+      continue;
+    }
+    if (items[0].revents & ZMQ_POLLIN) {
+      Receive();
+      Dispatch();
+    }
+    const auto t = Clock::now();
+    if (t - last_tick_ >= kTick) {
+      Housekeeping();
+      if (options_.on_tick) options_.on_tick();
+      last_tick_ = t;
+    }
+    if (store_->in_transaction() &&
+        (t - batch_opened_ >= kCommitInterval || batch_results_ >= kCommitMaxResults)) {
+      if (Status s = CommitBatch(); !s.ok()) break;
+    }
+  }
+  if (fatal_) return *fatal_;
+  if (Status s = EnsureBatch(); !s.ok()) return s;
+  for (auto& [id, peer] : peers_) Write(TouchWorker(peer, false));
+  Write(store_->AddEvent(std::nullopt, "master_stop", stop_requested_ ? "signal" : "all runs done"));
+  return CommitBatch();
+}
+
+bool Master::AllDone() const {
+  for (const auto& [id, run] : runs_)
+    if (run.live()) return false;
+  return true;
+}
+
+std::string Master::Summary() {
+  std::string out;
+  for (int64_t id : served_) {
+    auto run = store_->FindRun(std::to_string(id));
+    if (!run.ok()) continue;
+    auto best = store_->Best(id);
+    char line[256];
+    if (!best.ok() || !best->has_value()) {
+      std::snprintf(line, sizeof line, "run %lld '%s': %s, no completed generation\n",
+                    static_cast<long long>(id), run->name.c_str(), run->state.c_str());
+      out += line;
+      continue;
+    }
+    const store::BestRecord& b = **best;
+    std::snprintf(line, sizeof line,
+                  "run %lld '%s': %s%s%s; best fitness %.17g (generation %llu, index %u)\n",
+                  static_cast<long long>(id), run->name.c_str(), run->state.c_str(),
+                  run->stop_reason.empty() ? "" : " by ", run->stop_reason.c_str(), b.fitness,
+                  static_cast<unsigned long long>(b.generation), b.index);
+    out += line;
+    out += "  genome:";
+    for (double g : b.genome) {
+      char num[32];
+      std::snprintf(num, sizeof num, " %.17g", g);
+      out += num;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+json::Value Master::StatusJson() {
+  std::vector<RunStatus> runs;
+  auto records = store_->Runs();
+  if (records.ok()) {
+    for (const store::RunRecord& r : *records) {
+      auto live = runs_.find(r.id);
+      const store::RunRecord& rec = live != runs_.end() ? live->second.record : r;
+      RunStatus s = RunStatusFromRecord(rec);
+      runs.push_back(std::move(s));
+    }
+  }
+  std::vector<WorkerStatus> workers;
+  const auto now = Clock::now();
+  for (const auto& [id, p] : peers_) {
+    WorkerStatus w;
+    w.name = p.name;
+    w.host = p.host;
+    w.build_id = p.build_id;
+    w.in_flight = static_cast<uint32_t>(p.leases.size());
+    w.evaluations = p.evaluations;
+    w.evals_per_second = p.rate;
+    w.last_contact_seconds = duration<double>(now - p.last_heard).count();
+    workers.push_back(std::move(w));
+  }
+  return StatusDocument(runs, workers, "master");
+}
+
+}  // namespace simloid::master

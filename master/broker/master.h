@@ -1,0 +1,203 @@
+#pragma once
+// The master: one thread that owns the ROUTER socket, the runs' in-memory state and the Store.
+// It hands out individuals to workers that ask (credit), expires silent workers and stale
+// leases, keeps the first result per individual, group-commits results and generation
+// transitions, and breeds the next generation with the pure GA (master/evolution/ga.h).
+// Protocol: proto/PROTOCOL.md. Database: master/store/SCHEMA.md.
+//
+// Invariants:
+//  - Durable state is always a consistent prefix: a generation transition (its last result,
+//    its summary, the next generation's individuals) is one transaction; results are
+//    acknowledged to workers only after their transaction committed.
+//  - In-memory state may run ahead of the file (the next generation is dispatched before its
+//    transaction commits); after a crash it is rebuilt bit for bit from the file, because a
+//    generation is a pure function of the setup, the seed and the previous fitness values.
+//  - Network input never ends the loop: bad messages are logged with their peer and dropped.
+//    A failing disk does (Run() returns the error; the file holds the last commit).
+//
+// Thread rules: everything on the thread that calls Run(), except RequestStop().
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "common/json.h"
+#include "common/status.h"
+#include "master/evolution/ga.h"
+#include "master/store/store.h"
+#include "proto/protocol.pb.h"
+#include "proto/setup.pb.h"
+
+namespace simloid::master {
+
+// Results are committed together every kCommitInterval or kCommitMaxResults, whichever comes
+// first: one fsync per batch instead of per result (group commit), at most 5 ms of latency
+// before a result is acknowledged.
+inline constexpr std::chrono::milliseconds kCommitInterval{5};
+inline constexpr size_t kCommitMaxResults = 2000;
+// A lease lasts the task's wall-clock limit plus this: enough for start-up and transfer.
+inline constexpr std::chrono::seconds kLeaseGrace{30};
+// After this many dispatches without a result an individual is marked failed (ranked last):
+// a genome that crashes every worker must not stall its run forever.
+inline constexpr uint32_t kMaxAttempts = 5;
+// Backup copies: at most this many live leases per individual, and only of leases older than
+// max(kBackupMinAge, 2 x the run's mean episode time), so near-finished work is not duplicated.
+inline constexpr uint32_t kMaxCopies = 3;
+inline constexpr std::chrono::milliseconds kBackupMinAge{1000};
+// Worker rows in the database are refreshed this often (status from --db shows last contact).
+inline constexpr std::chrono::seconds kWorkerTouchInterval{5};
+// Housekeeping (expiry, heartbeats, backups) runs at this granularity.
+inline constexpr std::chrono::milliseconds kTick{100};
+
+struct MasterOptions {
+  std::string db_path;
+  std::string bind = "tcp://127.0.0.1:5555";
+  bool exit_when_done = false;
+  // Called every kTick from the loop (evo-master supervises its local workers here).
+  std::function<void()> on_tick;
+};
+
+class Master {
+ public:
+  // Opens (or creates) the database, reloads every unfinished run, binds the socket.
+  static Result<std::unique_ptr<Master>> Create(const MasterOptions& options);
+  ~Master();
+
+  // Adds a run (generation 0 is created in the same transaction). Returns its number.
+  Result<int64_t> AddRun(const Setup& setup);
+
+  // The endpoint a local client connects to (port 0 in --bind is resolved).
+  const std::string& endpoint() const { return endpoint_; }
+
+  // Serves until RequestStop() or, with exit_when_done, until every run has ended. Commits
+  // everything before returning. An Error means the database could not be written.
+  Status Run();
+  // Async-signal-safe.
+  void RequestStop() { stop_requested_.store(true); }
+
+  // True when no run is running or paused (all finished or stopped, or none at all).
+  bool AllDone() const;
+  // One line per run that this master served: best fitness, generation, index, genome.
+  std::string Summary();
+  // The document of `evo-ctl status --json`.
+  json::Value StatusJson();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  struct Individual {
+    std::vector<double> genome;
+    enum class State { kPending, kDone, kFailed } state = State::kPending;
+    double fitness = 0;
+    uint32_t attempts = 0;
+    uint32_t live_leases = 0;
+    bool queued = false;
+    std::string worker, build_id;  // of the result that counted
+  };
+
+  struct LiveRun {
+    store::RunRecord record;
+    Setup setup;
+    std::vector<evo::Gene> layout;
+    uint64_t generation = 0;
+    uint64_t episode_seed = 0;
+    std::vector<Individual> individuals;
+    std::deque<uint32_t> queue;
+    uint32_t remaining = 0;           // individuals without a result
+    uint64_t generation_evaluations = 0;
+    double generation_started_at = 0;  // Unix seconds (database)
+    Clock::time_point generation_started;
+    double mean_episode_seconds = 0;   // EWMA of result wall time, for backup timing
+    bool dirty = false;                // runs row changed since the last commit
+    bool active() const { return record.state == "running"; }
+    bool live() const { return record.state == "running" || record.state == "paused"; }
+  };
+
+  struct Lease {
+    int64_t run = 0;
+    uint64_t generation = 0;
+    uint32_t index = 0;
+    std::string peer;
+    Clock::time_point dispatched, deadline;
+  };
+
+  struct Peer {
+    std::string id;  // routing id
+    std::string name, host, build_id;
+    uint32_t pid = 0, cores = 0;
+    uint32_t credit = 0;
+    Clock::time_point last_heard, last_sent;
+    std::vector<uint64_t> leases;
+    uint64_t evaluations = 0;
+    uint64_t window_evaluations = 0;
+    double rate = 0;  // EWMA evaluations per second
+    double first_seen = 0;
+    std::vector<wire::ItemKey> acks;  // sent after the next commit
+  };
+
+  Master(MasterOptions options, std::unique_ptr<store::Store> store);
+  Status Bind();
+  Status LoadRuns();
+  Status LoadRun(const store::RunRecord& record);
+  Result<std::vector<double>> StartingGenome(const Setup& setup);
+
+  // The open batch: every write goes into it; Commit() makes it durable and sends the acks.
+  Status Write(const Status& s);
+  Status EnsureBatch();
+  Status CommitBatch();
+
+  void Receive();
+  void Handle(const std::string& peer, const wire::Envelope& e);
+  void HandleHello(const std::string& peer, const wire::Hello& hello);
+  void HandleResult(const std::string& peer, const wire::Result& result);
+  void HandleGoodbye(const std::string& peer, const wire::Goodbye& goodbye);
+  void HandleControl(const std::string& peer, const wire::ControlRequest& request);
+  void Send(const std::string& peer, const wire::Envelope& e);
+
+  void Dispatch();
+  bool DispatchOne(Peer& peer, bool backups);
+  void SendWork(Peer& peer, LiveRun& run, uint32_t index);
+  void ReleaseLease(uint64_t lease_id);
+  void Requeue(LiveRun& run, uint32_t index);
+  void DropPeer(const std::string& peer, const std::string& why);
+  void Housekeeping();
+
+  Status CompleteGeneration(LiveRun& run);
+  Status StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next);
+  Status SetRunState(LiveRun& run, const std::string& state, const std::string& reason);
+  LiveRun* FindRun(const std::string& name_or_number);
+  Status TouchWorker(const Peer& peer, bool attached);
+
+  MasterOptions options_;
+  std::unique_ptr<store::Store> store_;
+  zmq::context_t ctx_{1};
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  std::atomic<bool> stop_requested_{false};
+  std::optional<Error> fatal_;
+
+  std::map<int64_t, LiveRun> runs_;  // live runs (running or paused), by number
+  std::vector<int64_t> served_;  // runs this master worked on, for Summary()
+  std::map<std::string, std::string> setups_by_hash_;
+  std::unordered_map<std::string, Peer> peers_;
+  std::map<uint64_t, Lease> leases_;  // by id = dispatch order, oldest first
+  uint64_t next_lease_ = 1;
+  size_t rr_run_ = 0;  // fair share: the next run to serve first
+
+  size_t batch_results_ = 0;
+  Clock::time_point batch_opened_;
+  Clock::time_point last_tick_, last_touch_, last_rate_;
+  std::unordered_map<std::string, uint64_t> bad_messages_;  // per peer, to rate-limit logs
+  uint64_t total_evaluations_ = 0;
+};
+
+}  // namespace simloid::master

@@ -1,0 +1,49 @@
+#pragma once
+// The status document shared by `evo-ctl status` (from the file or from the master's socket)
+// and the master itself, so both sources print the same keys.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/json.h"
+#include "common/status.h"
+#include "master/store/store.h"
+
+namespace simloid::master {
+
+struct RunStatus {
+  int64_t id = 0;
+  std::string name, state, stop_reason;
+  uint64_t generation = 0, max_generations = 0, population = 0;
+  std::optional<double> best_fitness, mean_fitness;
+  uint64_t evaluations = 0, duplicates = 0;
+  double evals_per_second = 0;
+  std::optional<double> seconds_to_limit;  // at the current rate; none when ended or unknown
+};
+
+struct WorkerStatus {
+  std::string name, host, build_id;
+  uint32_t in_flight = 0;
+  uint64_t evaluations = 0;
+  double evals_per_second = 0;
+  double last_contact_seconds = 0;
+};
+
+// From a runs row (its setup text gives the limits); cheap: no scan of generations.
+RunStatus RunStatusFromRecord(const store::RunRecord& record);
+
+// {"source": ..., "runs": [...], "workers": [...]}. Per run: name, state, generation,
+// best_fitness, mean_fitness, evaluations, evals_per_second (+ id, max_generations, ...).
+json::Value StatusDocument(const std::vector<RunStatus>& runs,
+                           const std::vector<WorkerStatus>& workers, const std::string& source);
+
+// Status read from the database alone (read-only connection): workers are those attached at
+// their last refresh and heard from within kAttachedWindowSeconds.
+inline constexpr double kAttachedWindowSeconds = 15;
+Result<json::Value> StatusFromStore(store::Store& store);
+
+// The human-readable table of a status document.
+std::string FormatStatus(const json::Value& status);
+
+}  // namespace simloid::master

@@ -1,0 +1,230 @@
+// evo-ctl: status, control and results of evolution runs, from the database (read-only, never
+// in the master's way) or from a running master's socket. Only the master writes the file, so
+// pause/resume/stop always go to the master: given --db, evo-ctl finds the master's endpoint in
+// the file (meta.endpoint).
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <zmq.hpp>
+
+#include "common/genome_file.h"
+#include "common/json.h"
+#include "master/broker/status.h"
+#include "master/store/store.h"
+#include "simloid/build_info.h"
+#include "worker/net/wire.h"
+
+namespace {
+
+using namespace simloid;
+
+struct Options {
+  std::string master, db;
+  double timeout_seconds = 5;
+  bool json = false, csv = false;
+  std::string run, out;
+};
+
+int Fail(const std::string& message, int code = 1) {
+  std::fprintf(stderr, "evo-ctl: %s\n", message.c_str());
+  return code;
+}
+
+Result<std::unique_ptr<store::Store>> OpenDb(const Options& o) {
+  if (o.db.empty()) {
+    return MakeError(o.master.empty() ? "give --db FILE (or --master tcp://HOST:PORT)"
+                                      : "this command reads the database: give --db FILE");
+  }
+  return store::Store::Open(o.db, store::Store::Mode::kReadOnly);
+}
+
+// One control request to the master, one reply, bounded in time.
+Result<wire::ControlReply> Ask(const std::string& endpoint, wire::ControlRequest request,
+                               double timeout_seconds) {
+  zmq::context_t ctx(1);
+  zmq::socket_t sock(ctx, zmq::socket_type::dealer);
+  sock.set(zmq::sockopt::linger, 0);
+  sock.set(zmq::sockopt::maxmsgsize, net::kTransportMaxMessageBytes);
+  try {
+    sock.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    return MakeError("cannot connect to " + endpoint + ": " + e.what());
+  }
+  request.set_id(static_cast<uint64_t>(
+      std::chrono::steady_clock::now().time_since_epoch().count()));
+  wire::Envelope e;
+  *e.mutable_control_request() = request;
+  const std::string bytes = net::Encode(e);
+  sock.send(zmq::buffer(bytes), zmq::send_flags::none);
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timeout_seconds));
+  while (std::chrono::steady_clock::now() < deadline) {
+    zmq::pollitem_t items[] = {{sock.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::poll(items, 1, std::chrono::milliseconds(100));
+    if (!(items[0].revents & ZMQ_POLLIN)) continue;
+    zmq::message_t msg;
+    if (!sock.recv(msg, zmq::recv_flags::dontwait)) continue;
+    auto reply = net::Decode(msg.data(), msg.size());
+    if (!reply.ok() || !reply->has_control_reply() || reply->control_reply().id() != request.id())
+      continue;  // heartbeats or rehello are not for us
+    return reply->control_reply();
+  }
+  return MakeError("no reply from a master at " + endpoint + " within " +
+                   std::to_string(static_cast<int>(timeout_seconds)) + " s");
+}
+
+Result<std::string> MasterEndpoint(const Options& o) {
+  if (!o.master.empty()) return o.master;
+  auto db = OpenDb(o);
+  if (!db.ok()) return db.error();
+  auto endpoint = (*db)->GetMeta("endpoint");
+  if (!endpoint.ok()) return endpoint.error();
+  if (!endpoint->has_value())
+    return MakeError(o.db + ": no master has served this file yet; start evo-master --db " + o.db);
+  return **endpoint;
+}
+
+int StatusCommand(const Options& o) {
+  json::Value doc;
+  if (!o.master.empty()) {
+    wire::ControlRequest req;
+    req.set_command(wire::ControlRequest::STATUS);
+    auto reply = Ask(o.master, req, o.timeout_seconds);
+    if (!reply.ok()) return Fail(reply.error().message);
+    auto parsed = json::Parse(reply->json());
+    if (!parsed.ok()) return Fail("bad status from master: " + parsed.error().message);
+    doc = std::move(*parsed);
+  } else {
+    auto db = OpenDb(o);
+    if (!db.ok()) return Fail(db.error().message, 2);
+    auto status = master::StatusFromStore(**db);
+    if (!status.ok()) return Fail(status.error().message);
+    doc = std::move(*status);
+  }
+  std::cout << (o.json ? json::Dump(doc) + "\n" : master::FormatStatus(doc));
+  return 0;
+}
+
+int Control(const Options& o, wire::ControlRequest::Command command) {
+  auto endpoint = MasterEndpoint(o);
+  if (!endpoint.ok()) return Fail(endpoint.error().message);
+  wire::ControlRequest req;
+  req.set_command(command);
+  req.set_run(o.run);
+  auto reply = Ask(*endpoint, req, o.timeout_seconds);
+  if (!reply.ok()) {
+    return Fail(reply.error().message +
+                " (only a running evo-master changes runs: start it on the file first)");
+  }
+  if (!reply->ok()) return Fail(reply->error(), 2);
+  return 0;
+}
+
+int Best(const Options& o) {
+  auto db = OpenDb(o);
+  if (!db.ok()) return Fail(db.error().message, 2);
+  auto run = (*db)->FindRun(o.run);
+  if (!run.ok()) return Fail(run.error().message, 2);
+  auto best = (*db)->Best(run->id);
+  if (!best.ok()) return Fail(best.error().message);
+  if (!best->has_value()) return Fail("run '" + run->name + "' has no completed generation yet");
+  const store::BestRecord& b = **best;
+  if (!o.out.empty()) {
+    char comment[256];
+    std::snprintf(comment, sizeof comment, "run %lld '%s' generation %llu index %u fitness %.17g",
+                  static_cast<long long>(run->id), run->name.c_str(),
+                  static_cast<unsigned long long>(b.generation), b.index, b.fitness);
+    if (simloid::Status s = WriteGenomeFile(o.out, b.genome, comment); !s.ok())
+      return Fail(s.error().message);
+  }
+  if (o.json) {
+    json::Array genome;
+    for (double g : b.genome) genome.emplace_back(g);
+    json::Value v = json::Object{};
+    v.set("run", run->name);
+    v.set("fitness", b.fitness);
+    v.set("genome", std::move(genome));
+    v.set("generation", b.generation);
+    v.set("index", static_cast<uint64_t>(b.index));
+    std::cout << json::Dump(v) << "\n";
+  } else {
+    std::printf("run %lld '%s': best fitness %.17g (generation %llu, index %u)\n",
+                static_cast<long long>(run->id), run->name.c_str(), b.fitness,
+                static_cast<unsigned long long>(b.generation), b.index);
+    if (o.out.empty()) std::cout << FormatGenome(b.genome);
+  }
+  return 0;
+}
+
+int History(const Options& o) {
+  auto db = OpenDb(o);
+  if (!db.ok()) return Fail(db.error().message, 2);
+  auto run = (*db)->FindRun(o.run);
+  if (!run.ok()) return Fail(run.error().message, 2);
+  auto generations = (*db)->Generations(run->id);
+  if (!generations.ok()) return Fail(generations.error().message);
+  auto num = [](const std::optional<double>& v) {
+    if (!v) return std::string();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", *v);
+    return std::string(buf);
+  };
+  std::printf("generation,best,mean,min\n");
+  for (const auto& g : *generations) {
+    if (g.state != "done") continue;
+    std::printf("%llu,%s,%s,%s\n", static_cast<unsigned long long>(g.generation),
+                num(g.best).c_str(), num(g.mean).c_str(), num(g.min).c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"evo-ctl: status, control and results of evo-master runs"};
+  app.set_version_flag("--version", std::string("evo-ctl ") + simloid::build::kBuildId);
+  app.require_subcommand(1);
+  Options o;
+  auto* master = app.add_option("--master", o.master, "A running master: tcp://HOST:PORT");
+  auto* db = app.add_option("--db", o.db, "The evolution database (read-only)");
+  (void)master;
+  (void)db;
+  app.add_option("--timeout", o.timeout_seconds, "Seconds to wait for the master's reply")
+      ->capture_default_str();
+
+  int code = 0;
+  auto* status = app.add_subcommand("status", "Runs, their progress and the attached workers");
+  status->add_flag("--json", o.json, "JSON: {runs: [...], workers: [...]}");
+  status->callback([&] { code = StatusCommand(o); });
+
+  for (auto [name, command, help] :
+       {std::tuple{"pause", wire::ControlRequest::PAUSE, "Stop handing out a run's work"},
+        std::tuple{"resume", wire::ControlRequest::RESUME, "Hand out a paused run's work again"},
+        std::tuple{"stop", wire::ControlRequest::STOP, "End a run for good"}}) {
+    auto* sub = app.add_subcommand(name, help);
+    sub->add_option("RUN", o.run, "Run name or number")->required();
+    sub->callback([&o, &code, command = command] { code = Control(o, command); });
+  }
+
+  auto* best = app.add_subcommand("best", "The best individual of a run");
+  best->add_option("RUN", o.run, "Run name or number")->required();
+  best->add_flag("--json", o.json, "JSON: {fitness, genome, generation, index}");
+  best->add_option("--out", o.out, "Write the genome file that `evo-worker eval --genome` reads");
+  best->callback([&] { code = Best(o); });
+
+  auto* history = app.add_subcommand("history", "Best, mean and min fitness per generation");
+  history->add_option("RUN", o.run, "Run name or number")->required();
+  history->add_flag("--csv", o.csv, "CSV with header generation,best,mean,min (the default)");
+  history->callback([&] { code = History(o); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  return code;
+}

@@ -1,0 +1,113 @@
+// evo-master: holds the evolution runs in one SQLite file and serves their individuals to
+// evo-workers over ZeroMQ (proto/PROTOCOL.md, master/store/SCHEMA.md).
+#include <signal.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "common/setup_cli.h"
+#include "master/broker/local_workers.h"
+#include "master/broker/master.h"
+#include "simloid/build_info.h"
+
+namespace {
+
+simloid::master::Master* g_master = nullptr;
+
+void OnSignal(int) {
+  if (g_master) g_master->RequestStop();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "evo-master: evolution runs in one SQLite file, served to evo-workers over ZeroMQ.\n"
+      "With --setup it adds a new run; without, it resumes every unfinished run in --db."};
+  app.set_version_flag("--version", std::string("evo-master ") + simloid::build::kBuildId);
+  simloid::master::MasterOptions options;
+  simloid::SetupCli setup_cli;
+  int local_workers = 0;
+  std::string endpoint_file;
+  app.add_option("--db", options.db_path, "The evolution database (created if missing)")
+      ->required();
+  simloid::AddSetupOptions(app, setup_cli, /*required=*/false);
+  app.add_option("--bind", options.bind,
+                 "Where workers connect (tcp://*:5555 for a cluster; port 0 = any free port)")
+      ->capture_default_str();
+  app.add_option("--local-workers", local_workers,
+                 "Also start this many evo-worker processes on this machine")
+      ->check(CLI::Range(0, 4096));
+  app.add_flag("--exit-when-done", options.exit_when_done,
+               "Exit 0 once every run has ended, printing the best results");
+  app.add_option("--endpoint-file", endpoint_file,
+                 "Write the bound endpoint (tcp://HOST:PORT) to this file once listening");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  spdlog::set_default_logger(spdlog::stderr_color_mt("evo-master"));
+  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
+
+  std::optional<simloid::Setup> setup;
+  if (!setup_cli.path.empty() || setup_cli.dump) {
+    int code = 0;
+    setup = simloid::LoadSetupForCommand(setup_cli, code);
+    if (!setup) return code;
+  }
+
+  signal(SIGPIPE, SIG_IGN);
+  simloid::master::LocalWorkers workers;
+  options.on_tick = [&workers] { workers.Supervise(); };
+  auto master = simloid::master::Master::Create(options);
+  if (!master.ok()) {
+    std::fprintf(stderr, "evo-master: %s\n", master.error().message.c_str());
+    return 2;
+  }
+  if (setup) {
+    auto id = (*master)->AddRun(*setup);
+    if (!id.ok()) {
+      std::fprintf(stderr, "evo-master: cannot add the run: %s\n", id.error().message.c_str());
+      return 2;
+    }
+  } else if ((*master)->AllDone()) {
+    spdlog::info("no unfinished run in {}", options.db_path);
+  }
+  g_master = master->get();
+  struct sigaction sa = {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  const std::string& endpoint = (*master)->endpoint();
+  spdlog::info("listening on {} ({})", endpoint, simloid::build::kBuildId);
+  if (!endpoint_file.empty()) {
+    // Written whole, then renamed, so a reader never sees half an endpoint.
+    const std::string tmp = endpoint_file + ".tmp";
+    std::ofstream(tmp) << endpoint << "\n";
+    std::rename(tmp.c_str(), endpoint_file.c_str());
+  }
+  if (local_workers > 0) {
+    if (simloid::Status s = workers.Start(local_workers, endpoint); !s.ok()) {
+      std::fprintf(stderr, "evo-master: %s\n", s.error().message.c_str());
+      return 2;
+    }
+  }
+
+  simloid::Status status = (*master)->Run();
+  g_master = nullptr;
+  workers.Stop();
+  std::fputs((*master)->Summary().c_str(), stdout);
+  if (!status.ok()) {
+    std::fprintf(stderr, "evo-master: %s\n", status.error().message.c_str());
+    return 1;
+  }
+  return 0;
+}

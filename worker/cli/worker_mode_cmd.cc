@@ -1,0 +1,53 @@
+// Worker mode: `evo-worker --master tcp://HOST:PORT [--jobs N] [--name NAME]` pulls individuals
+// from an evo-master until SIGINT/SIGTERM (worker/net/worker_mode.h).
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "worker/cli/command.h"
+#include "worker/net/worker_mode.h"
+
+namespace simloid::cli {
+namespace {
+
+struct Flags {
+  std::string endpoint;
+  uint32_t jobs = 0;
+  std::string name;
+  uint32_t prefetch = 0;
+  uint32_t test_delay_ms = 0;
+};
+
+CommandRegistrar registrar([](CLI::App& app, std::function<int()>& action) {
+  static Flags flags;
+  app.add_option_function<std::string>(
+         "--master",
+         [&action](const std::string& endpoint) {
+           flags.endpoint = endpoint;
+           action = [] {
+             net::WorkerModeOptions o;
+             o.endpoint = flags.endpoint;
+             o.jobs = flags.jobs;
+             o.name = flags.name;
+             o.prefetch = flags.prefetch;
+             o.test_delay = std::chrono::milliseconds(flags.test_delay_ms);
+             return net::RunWorkerMode(o);
+           };
+         },
+         "Worker mode: pull episodes from the evo-master at tcp://HOST:PORT until "
+         "SIGINT/SIGTERM")
+      ->type_name("ENDPOINT");
+  app.add_option("--jobs", flags.jobs,
+                 "Worker mode: episodes in parallel, one process each (default: cores)")
+      ->check(CLI::Range(1u, 4096u));
+  app.add_option("--name", flags.name,
+                 "Worker mode: name shown by evo-ctl (default host:pid; processes NAME/1..N)");
+  app.add_option("--prefetch", flags.prefetch,
+                 "Worker mode: items queued per process beyond the running one (default 0)")
+      ->check(CLI::Range(0u, 64u));
+  // Testing only (hidden): gives the fault-injection tests episodes to interrupt.
+  app.add_option("--test-episode-delay-ms", flags.test_delay_ms)->group("");
+});
+
+}  // namespace
+}  // namespace simloid::cli
