@@ -195,13 +195,14 @@ TEST(ServoModel, CommandsPastAStopStayWithinIt) {
     EXPECT_LE(w->angle_rad(lift), 0.5 + 0.01);
     EXPECT_GE(w->angle_rad(turn), -2.5 - 0.01);
   }
-  // A limp servo: gravity drops the arm onto its stop, which holds it.
+  // A limp servo: gravity drops the arm onto its stop, which holds it. ODE notices the stop
+  // one step after the arm passes it, so the impact may sink in by about speed * step.
   w->SetTorqueRegisters(lift, 1023, 0);
   targets[lift] = 0;
   w->SetTargets(targets);
   for (int i = 0; i < 200; ++i) {
     w->Step();
-    EXPECT_LE(w->angle_rad(lift), 0.5 + 0.01);
+    EXPECT_LE(w->angle_rad(lift), 0.5 + 2 * kDeg);
   }
   EXPECT_NEAR(w->angle_rad(lift), 0.5, 0.01);
   EXPECT_EQ(w->present_load(lift), 0.0);

@@ -34,6 +34,10 @@ constexpr double kAbsurdAngularSpeed = 1.0e4;  // rad/s
 // Rough floor: obstacles keep clear of the robot's start so it starts standing on the plane.
 constexpr double kRoughStartClearance = 0.15;  // m, around the origin
 constexpr int kRoughPlacementTries = 100;
+// ODE over-applies a motor's force for one step when it drives a joint off its stop ("jumping",
+// ODE manual, dParamFudgeFactor). The Bioloid stands with its knees on their stops, and at
+// 0.02 s steps the default 1 made it hop and fall (measured); 0.2 removes the hop.
+constexpr double kStopMotorFudge = 0.2;
 // A servo whose motor used this share of its torque limit in the last step gets its friction
 // row (see ServoControl).
 constexpr double kFrictionEngageLoad = 0.95;
@@ -416,6 +420,7 @@ Status World::Impl::BuildRobot() {
     dJointSetHingeAxis(s.hinge, axis.x(), axis.y(), axis.z());
     dJointSetHingeParam(s.hinge, dParamLoStop, j.lower);
     dJointSetHingeParam(s.hinge, dParamHiStop, j.upper);
+    dJointSetHingeParam(s.hinge, dParamFudgeFactor, kStopMotorFudge);
     dJointSetHingeParam(s.hinge, dParamVel, 0);
     dJointSetFeedback(s.hinge, &feedback[j.servo]);
     s.lower = j.lower;
