@@ -157,7 +157,7 @@ bool EpisodeRunner::Step() {
   return true;
 }
 
-EpisodeResult EpisodeRunner::Result() const {
+EpisodeResult EpisodeRunner::result() const {
   EpisodeResult r;
   r.fitness = fitness_;
   r.steps = step_;
@@ -224,7 +224,7 @@ Result<EpisodeResult> RunEpisode(const Setup& setup, std::span<const double> gen
     if (options.trace != nullptr) r.WriteTraceRow(*options.trace);
   }
   if (options.trace != nullptr) r.WriteTraceRow(*options.trace);
-  return r.Result();
+  return r.result();
 }
 
 }  // namespace simloid

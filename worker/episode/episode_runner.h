@@ -34,7 +34,7 @@ class EpisodeRunner {
   bool Step();
 
   // Result so far; call after Step() returned false for the final one.
-  EpisodeResult Result() const;
+  EpisodeResult result() const;
 
   sim::World& world() { return *world_; }
   bool in_init_phase() const { return step_ < init_steps_; }
