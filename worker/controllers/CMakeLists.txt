@@ -5,14 +5,12 @@ add_library(simloid_controllers STATIC
   keyframe_controller.cc
   keyframe_export.cc
   keyframes.cc
+  model_layout.cc
   neural_controller.cc
   pose_controller.cc
   servo_groups.cc
   sine_controller.cc)
 target_include_directories(simloid_controllers PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(simloid_controllers PUBLIC simloid_proto simloid_common PRIVATE simloid_warnings)
-# Layouts for a setup's robot need its servo names from the URDF.
-if(TARGET simloid_model)
-  target_sources(simloid_controllers PRIVATE model_layout.cc)
-  target_link_libraries(simloid_controllers PUBLIC simloid_model)
-endif()
+# simloid_model (URDF parsing, no ODE) gives a setup's servo names for its genome layout.
+target_link_libraries(simloid_controllers PUBLIC simloid_proto simloid_common simloid_model
+  PRIVATE simloid_warnings)

@@ -254,9 +254,7 @@ Result<MtnFile> FormatMtn(const KeyframeMotion& motion, std::span<const std::str
     std::snprintf(times, sizeof times, " 0.000 %.3f\n", s.ticks * kMtnTick);
     out << times;
   };
-  auto write_page = [&](int page, const std::string& name, const Step* steps, size_t count,
-                        int next) {
-    (void)page;
+  auto write_page = [&](const std::string& name, const Step* steps, size_t count, int next) {
     out << "page_begin\nname=" << name << "\ncompliance=";
     for (int id = 0; id < kMtnIds; ++id) out << (id ? " " : "") << kMtnCompliance;
     out << "\nplay_param=" << next << " 0 1 1.0 " << kMtnInertialForce << '\n';
@@ -270,16 +268,16 @@ Result<MtnFile> FormatMtn(const KeyframeMotion& motion, std::span<const std::str
     const size_t count = std::min<size_t>(kMtnStepsPerPage, lead.size() - first);
     const bool last = p + 1 == lead_pages;
     const int next = !last ? page + 1 : (loop_pages > 0 ? page + 1 : 0);
-    write_page(page, p == 0 ? "simloid" : "", &lead[first], count, next);
+    write_page(p == 0 ? "simloid" : "", &lead[first], count, next);
   }
   const int loop_first_page = page;
   for (int p = 0; p < loop_pages; ++p, ++page) {
     const size_t first = static_cast<size_t>(p) * kMtnStepsPerPage;
     const size_t count = std::min<size_t>(kMtnStepsPerPage, loop.size() - first);
     const int next = p + 1 < loop_pages ? page + 1 : loop_first_page;
-    write_page(page, p == 0 ? "simloid loop" : "", &loop[first], count, next);
+    write_page(p == 0 ? "simloid loop" : "", &loop[first], count, next);
   }
-  for (; page <= kMtnPages; ++page) write_page(page, "", nullptr, 0, 0);
+  for (; page <= kMtnPages; ++page) write_page("", nullptr, 0, 0);
   file.text = out.str();
   return file;
 }
