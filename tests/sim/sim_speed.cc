@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,15 @@ using simloid::sim::World;
 
 namespace {
 
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 struct Run {
   double steps_per_second = 0;
+  double cpu_steps_per_second = 0;  // immune to the other users of a shared machine
   double hip_drift = 0;
   double hip_drop = 0;
   bool unstable = false;
@@ -35,6 +43,7 @@ Run Stand(const simloid::Setup& setup, std::shared_ptr<const simloid::sim::Robot
   // One full step first so the motors hold their targets in both variants.
   world.Step();
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = CpuSeconds();
   for (int i = 0; i < steps; ++i) {
     if (physics_only) {
       world.StepPhysicsOnly();
@@ -44,8 +53,10 @@ Run Stand(const simloid::Setup& setup, std::shared_ptr<const simloid::sim::Robot
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = CpuSeconds() - c0;
   Run r;
   r.steps_per_second = steps / wall;
+  r.cpu_steps_per_second = steps / cpu;
   r.hip_drift = (world.hip_position() - start).norm();
   r.hip_drop = start.z() - world.hip_position().z();
   r.unstable = world.Unstable();
@@ -90,16 +101,17 @@ int main(int argc, char** argv) {
   for (int rep = 0; rep < 3; ++rep) {
     Run f = Stand(setup, *model, steps, false);
     Run b = Stand(setup, *model, steps, true);
-    if (f.steps_per_second > full.steps_per_second) full = f;
-    if (b.steps_per_second > bare.steps_per_second) bare = b;
+    if (f.cpu_steps_per_second > full.cpu_steps_per_second) full = f;
+    if (b.cpu_steps_per_second > bare.cpu_steps_per_second) bare = b;
   }
-  std::printf("Step()            %8.0f steps/s  hip drift %.4f m drop %.4f m%s\n",
-              full.steps_per_second, full.hip_drift, full.hip_drop,
+  std::printf("Step()            %8.0f steps/s CPU %8.0f wall  hip drift %.4f m drop %.4f m%s\n",
+              full.cpu_steps_per_second, full.steps_per_second, full.hip_drift, full.hip_drop,
               full.unstable ? " UNSTABLE" : "");
-  std::printf("StepPhysicsOnly() %8.0f steps/s  hip drift %.4f m drop %.4f m%s\n",
-              bare.steps_per_second, bare.hip_drift, bare.hip_drop,
+  std::printf("StepPhysicsOnly() %8.0f steps/s CPU %8.0f wall  hip drift %.4f m drop %.4f m%s\n",
+              bare.cpu_steps_per_second, bare.steps_per_second, bare.hip_drift, bare.hip_drop,
               bare.unstable ? " UNSTABLE" : "");
-  std::printf("ratio             %8.3f  (%d steps of %.4f s, best of 3)\n",
+  std::printf("ratio             %8.3f CPU %8.3f wall  (%d steps of %.4f s, best of 3)\n",
+              full.cpu_steps_per_second / bare.cpu_steps_per_second,
               full.steps_per_second / bare.steps_per_second, steps,
               setup.simulation().step_seconds());
   return 0;
