@@ -2,6 +2,7 @@
 // abort rule triggered by a setup built to trigger it.
 #include "worker/episode/episode.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -47,7 +48,7 @@ uint64_t Bits(double d) {
 }
 
 TEST(EpisodeTest, SameInputsGiveBitIdenticalTraceAndFitness) {
-  Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=3"});
+  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=3"});
   auto genome = BusyGenome(setup);
   std::ostringstream trace_a, trace_b;
   auto a = RunEpisode(setup, genome, 11, {&trace_a});
@@ -62,7 +63,7 @@ TEST(EpisodeTest, SameInputsGiveBitIdenticalTraceAndFitness) {
 
 TEST(EpisodeTest, QuickStepIsDeterministicAfterOtherEpisodes) {
   // QuickStep draws from ODE's global RNG: an episode in between must not change the result.
-  Setup setup = Load("a1-sine-n1.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP"});
+  simloid::Setup setup = Load("a1-sine-n1.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP"});
   auto genome = BusyGenome(setup);
   auto a = RunEpisode(setup, genome, 5);
   auto other = RunEpisode(setup, genome, 6);
@@ -89,14 +90,14 @@ TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
   // JSON numbers are written shortest-round-trip, so equal text means equal bits.
   EXPECT_EQ(Bits(a->find("fitness")->as_number()), Bits(b->find("fitness")->as_number()));
   EXPECT_EQ(a->find("steps")->as_number(), b->find("steps")->as_number());
-  Setup setup = Load("stand.pbtxt", {"task.episode_seconds=2"});
+  simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=2"});
   auto here = RunEpisode(setup, {}, setup.seed());
   ASSERT_TRUE(here.ok());
   EXPECT_EQ(Bits(here->fitness), Bits(a->find("fitness")->as_number()));
 }
 
 TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
-  Setup setup = Load("stand.pbtxt", {"task.episode_seconds=5"});
+  simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=5"});
   auto r = RunEpisode(setup, {}, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_FALSE(r->aborted) << r->abort_reason;
@@ -104,8 +105,12 @@ TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
   EXPECT_EQ(r->steps, 600u);  // 1 s init + 5 s at 0.01 s
 }
 
-TEST(EpisodeTest, LimpServosFall) {
-  Setup setup = Load("stand.pbtxt", {"servo.torque_register=0"});
+TEST(EpisodeTest, DeepSquatCountsAsFall) {
+  // Knees bent far with no init phase: the hip sinks more than task.fall_drop_m (0.10 m)
+  // below where the controller phase began. (With an init phase the squat would be the start.)
+  simloid::Setup setup = Load("stand.pbtxt", {"controller.pose.angles_rad.l_knee=1.8",
+                                              "controller.pose.angles_rad.r_knee=1.8",
+                                              "task.init_seconds=0"});
   auto r = RunEpisode(setup, {}, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
@@ -114,8 +119,8 @@ TEST(EpisodeTest, LimpServosFall) {
 }
 
 TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
-  // Both hips rolled: the body sways sideways by more than 1 mm, which this setup allows.
-  Setup setup = Load("stand.pbtxt", {"task.type=forward", "task.max_deviation_m=0.001",
+  // Both hips rolled: the hips shift sideways by more than the 2 cm this setup allows.
+  simloid::Setup setup = Load("stand.pbtxt", {"task.type=forward", "task.max_deviation_m=0.02",
                                      "controller.pose.angles_rad.l_hip_roll=0.2",
                                      "controller.pose.angles_rad.r_hip_roll=-0.2",
                                      "controller.pose.angles_rad.l_ankle_roll=-0.2",
@@ -125,10 +130,11 @@ TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
   EXPECT_EQ(r->abort_reason, "off_line");
+  EXPECT_GT(r->steps, 1u);
 }
 
 TEST(EpisodeTest, LeavingTheCircleAborts) {
-  Setup setup = Load("stand.pbtxt", {"task.type=turn", "task.max_deviation_m=0.001",
+  simloid::Setup setup = Load("stand.pbtxt", {"task.type=turn", "task.max_deviation_m=0.02",
                                      "controller.pose.angles_rad.l_hip_roll=0.2",
                                      "controller.pose.angles_rad.r_hip_roll=-0.2",
                                      "controller.pose.angles_rad.l_ankle_roll=-0.2",
@@ -138,10 +144,11 @@ TEST(EpisodeTest, LeavingTheCircleAborts) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
   EXPECT_EQ(r->abort_reason, "left_circle");
+  EXPECT_GT(r->steps, 1u);
 }
 
 TEST(EpisodeTest, WrongGenomeSizeIsAnError) {
-  Setup setup = Load("a1-sine-n2.pbtxt");
+  simloid::Setup setup = Load("a1-sine-n2.pbtxt");
   auto r = RunEpisode(setup, std::vector<double>(7, 0.0), 1);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("51"), std::string::npos) << r.error().message;
