@@ -149,12 +149,8 @@ Status Master::LoadRun(const store::RunRecord& record) {
   run.episode_seed = evo::EpisodeSeed(run.setup, run.generation);
   run.generation_started = Clock::now();
   run.generation_started_at = store::UnixNow();
-  for (const auto& g : *generations) {
-    if (g.generation == record.generation) {
-      run.generation_started_at = g.started_at;
-      run.generation_evaluations = g.evaluations;
-    }
-  }
+  for (const auto& g : *generations)
+    if (g.generation == record.generation) run.generation_started_at = g.started_at;
   for (const store::IndividualRecord& i : *inds) {
     Individual ind;
     ind.genome = i.genome;
@@ -164,6 +160,8 @@ Status Master::LoadRun(const store::RunRecord& record) {
     if (i.status == "done") {
       ind.state = Individual::State::kDone;
       ind.fitness = i.fitness.value_or(std::nan(""));
+      // Durable results of this generation from before the restart count for it.
+      if (i.origin != "survivor") ++run.generation_evaluations;
     } else if (i.status == "failed") {
       ind.state = Individual::State::kFailed;
       ind.fitness = std::nan("");

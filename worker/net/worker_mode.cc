@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "simloid/build_info.h"
@@ -95,6 +96,9 @@ JobResult Evaluate(const Job& job, std::chrono::milliseconds test_delay) {
 }
 
 int RunWorkerMode(const WorkerModeOptions& in) {
+  // Logs go to stderr: stdout belongs to whatever the caller pipes.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("evo-worker"));
+  spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
   WorkerModeOptions options = in;
   if (options.name.empty()) options.name = DefaultName();
   const uint32_t jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());

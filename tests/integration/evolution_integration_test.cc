@@ -1,0 +1,439 @@
+// Real evo-master, evo-worker and evo-ctl processes over 127.0.0.1. The promise under test:
+// however the work is spread, interrupted or restarted, a run ends with the same best genome
+// and fitness, bit for bit, as an undisturbed run with the same seed, and every individual of
+// every generation is evaluated and counted exactly once.
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <zmq.hpp>
+
+#include "master/store/store.h"
+#include "proto/protocol.pb.h"
+#include "tests/integration/process.h"
+
+namespace simloid::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kBin = SIMLOID_BIN_DIR;
+const std::string kMaster = kBin + "/evo-master";
+const std::string kWorker = kBin + "/evo-worker";
+const std::string kCtl = kBin + "/evo-ctl";
+
+// Rastrigin over a symmetric sine N1 genome (31 genes): no physics, instant episodes.
+constexpr uint32_t kPopulation = 12, kSelection = 4, kGenerations = 8;
+constexpr uint64_t kExpectedEvaluations =
+    kPopulation + uint64_t{kGenerations - 1} * (kPopulation - kSelection);
+const char* const kSetup = R"(name: "rastrigin-it"
+seed: 20061
+controller { type: "sine" sine { harmonics: 1 symmetric: true } }
+task { type: "rastrigin" }
+evolution {
+  population: 12 selection: 4 max_generations: 8 padding: CROSSOVER
+  individual_mutation_probability: 0.8 gene_mutation_probability: 0.3 gene_mutation_sigma: 0.3
+  init { type: GAUSSIAN mean: 0 sigma: 1.0 }
+}
+)";
+
+fs::path TestDir(const std::string& name) {
+  fs::path dir = fs::temp_directory_path() / ("simloid_it_" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string WriteSetup(const fs::path& dir, const std::string& text) {
+  const std::string path = (dir / "setup.pbtxt").string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string WaitForEndpoint(const std::string& file, Process& master) {
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::string e = ReadFile(file);
+    if (!e.empty() && e.back() == '\n') return e.substr(0, e.size() - 1);
+    if (!master.Running()) break;
+    std::this_thread::sleep_for(10ms);
+  }
+  ADD_FAILURE() << "master did not start: " << master.Stderr();
+  return "";
+}
+
+struct Outcome {
+  std::string best_json;  // evo-ctl best --json: fitness and genome with 17 digits
+  std::string history;    // evo-ctl history --csv
+};
+
+Outcome Collect(const fs::path& dir, const std::string& db) {
+  Outcome o;
+  auto best = RunCommand({kCtl, "--db", db, "best", "rastrigin-it", "--json"},
+                         (dir / "ctl_best").string());
+  EXPECT_EQ(best.code, 0) << best.err;
+  o.best_json = best.out;
+  auto history = RunCommand({kCtl, "--db", db, "history", "rastrigin-it", "--csv"},
+                            (dir / "ctl_history").string());
+  EXPECT_EQ(history.code, 0) << history.err;
+  o.history = history.out;
+  return o;
+}
+
+// Every generation complete, every individual done exactly once, the counters agree.
+void ExpectCompleteAndCountedOnce(const std::string& db) {
+  auto store = store::Store::Open(db, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  auto run = (*store)->FindRun("rastrigin-it");
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(run->state, "finished");
+  EXPECT_EQ(run->stop_reason, "max_generations");
+  EXPECT_EQ(run->generation, kGenerations - 1);
+  EXPECT_EQ(run->evaluations, kExpectedEvaluations);
+  auto generations = (*store)->Generations(run->id);
+  ASSERT_TRUE(generations.ok());
+  ASSERT_EQ(generations->size(), kGenerations);
+  uint64_t evaluated = 0;
+  for (const auto& g : *generations) {
+    EXPECT_EQ(g.state, "done") << "generation " << g.generation;
+    auto inds = (*store)->Individuals(run->id, g.generation);
+    ASSERT_TRUE(inds.ok());
+    ASSERT_EQ(inds->size(), kPopulation) << "generation " << g.generation;
+    uint64_t here = 0;
+    for (const auto& i : *inds) {
+      EXPECT_EQ(i.status, "done") << "gen " << g.generation << " #" << i.index;
+      EXPECT_TRUE(i.fitness.has_value());
+      if (i.origin == "survivor") {
+        EXPECT_TRUE(i.worker.empty());
+      } else {
+        ++here;
+        EXPECT_FALSE(i.worker.empty()) << "gen " << g.generation << " #" << i.index;
+        EXPECT_GE(i.attempts, 1u);
+      }
+    }
+    EXPECT_EQ(here, g.evaluations) << "generation " << g.generation;
+    evaluated += here;
+  }
+  EXPECT_EQ(evaluated, kExpectedEvaluations);
+}
+
+// The undisturbed run, once per test binary: one local worker.
+const Outcome& Reference() {
+  static const Outcome outcome = [] {
+    fs::path dir = TestDir("reference");
+    const std::string db = (dir / "ref.db").string();
+    auto r = RunCommand({kMaster, "--db", db, "--setup", WriteSetup(dir, kSetup), "--bind",
+                         "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
+                        (dir / "master").string(), 60s);
+    EXPECT_EQ(r.code, 0) << r.err;
+    ExpectCompleteAndCountedOnce(db);
+    return Collect(dir, db);
+  }();
+  return outcome;
+}
+
+void ExpectSameAsReference(const fs::path& dir, const std::string& db) {
+  ExpectCompleteAndCountedOnce(db);
+  const Outcome o = Collect(dir, db);
+  const Outcome& ref = Reference();
+  ASSERT_FALSE(ref.best_json.empty());
+  EXPECT_EQ(o.best_json, ref.best_json);
+  EXPECT_EQ(o.history, ref.history);
+}
+
+class EvolutionIT : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = TestDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    db_ = (dir_ / "evo.db").string();
+    endpoint_file_ = (dir_ / "endpoint").string();
+  }
+
+  std::unique_ptr<Process> StartMaster(const std::string& bind, bool with_setup) {
+    std::vector<std::string> argv = {kMaster, "--db", db_, "--bind", bind, "--endpoint-file",
+                                     endpoint_file_, "--exit-when-done"};
+    if (with_setup) {
+      argv.push_back("--setup");
+      argv.push_back(WriteSetup(dir_, kSetup));
+    }
+    fs::remove(endpoint_file_);
+    auto p = std::make_unique<Process>(argv, (dir_ / ("master" + std::to_string(++masters_))).string());
+    endpoint_ = WaitForEndpoint(endpoint_file_, *p);
+    return p;
+  }
+
+  std::unique_ptr<Process> StartWorker(const std::string& name, int delay_ms = 0) {
+    std::vector<std::string> argv = {kWorker, "--master", endpoint_, "--jobs", "1", "--name", name};
+    if (delay_ms) {
+      argv.push_back("--test-episode-delay-ms");
+      argv.push_back(std::to_string(delay_ms));
+    }
+    return std::make_unique<Process>(argv, (dir_ / name).string());
+  }
+
+  // Evaluations durable so far (read-only, beside the running master).
+  uint64_t Evaluations() {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    if (!store.ok()) return 0;
+    auto run = (*store)->FindRun("rastrigin-it");
+    return run.ok() ? run->evaluations : 0;
+  }
+  void WaitForEvaluations(uint64_t n, std::chrono::milliseconds timeout = 30s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (Evaluations() < n && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(20ms);
+  }
+
+  fs::path dir_;
+  std::string db_, endpoint_file_, endpoint_;
+  int masters_ = 0;
+};
+
+TEST_F(EvolutionIT, MasterAndThreeWorkersFinishARun) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  std::vector<std::unique_ptr<Process>> workers;
+  for (int i = 1; i <= 3; ++i) workers.push_back(StartWorker("w" + std::to_string(i)));
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "master did not finish";
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  EXPECT_NE(master->Stdout().find("best fitness"), std::string::npos);
+  ExpectSameAsReference(dir_, db_);
+  // Workers outlive their master (they wait for it to come back) and detach cleanly.
+  for (auto& w : workers) {
+    EXPECT_TRUE(w->Running());
+    w->Signal(SIGTERM);
+    EXPECT_EQ(w->Wait(10s), std::optional<int>(0)) << w->Stderr();
+  }
+}
+
+TEST_F(EvolutionIT, WorkerKilledMidEpisodeLosesNothing) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  auto a = StartWorker("a", 100), b = StartWorker("b", 100), c = StartWorker("c", 100);
+  WaitForEvaluations(10);
+  // Every 100 ms episode: the kill lands mid-episode.
+  b->Signal(SIGKILL);
+  ASSERT_TRUE(b->Wait(5s).has_value());
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "master did not finish";
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  ExpectSameAsReference(dir_, db_);
+}
+
+TEST_F(EvolutionIT, MasterKilledMidGenerationResumesFromItsFile) {
+  const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
+  auto master = StartMaster(bind, true);
+  std::vector<std::unique_ptr<Process>> workers;
+  for (const char* n : {"a", "b", "c"}) workers.push_back(StartWorker(n, 40));
+  WaitForEvaluations(kExpectedEvaluations / 3);
+  master->Signal(SIGKILL);
+  ASSERT_TRUE(master->Wait(5s).has_value());
+  {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    auto run = (*store)->FindRun("rastrigin-it");
+    ASSERT_TRUE(run.ok());
+    EXPECT_EQ(run->state, "running");  // killed before the end
+    EXPECT_LT(run->evaluations, kExpectedEvaluations);
+  }
+  // The same port: the workers that never stopped find the new master themselves.
+  auto again = StartMaster(bind, false);
+  auto code = again->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "restarted master did not finish";
+  EXPECT_EQ(*code, 0) << again->Stderr();
+  EXPECT_NE(again->Stderr().find("resuming"), std::string::npos);
+  ExpectSameAsReference(dir_, db_);
+}
+
+TEST_F(EvolutionIT, WorkersAttachAndDetachDuringARun) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  auto first = StartWorker("first", 30);
+  WaitForEvaluations(6);
+  auto second = StartWorker("second", 30), third = StartWorker("third", 30);
+  WaitForEvaluations(25);
+  // Detach: finishes its episode, says goodbye, exits 0.
+  first->Signal(SIGTERM);
+  EXPECT_EQ(first->Wait(10s), std::optional<int>(0)) << first->Stderr();
+  auto status = RunCommand({kCtl, "--master", endpoint_, "status", "--json"},
+                           (dir_ / "ctl_status").string());
+  EXPECT_EQ(status.code, 0) << status.err;
+  EXPECT_NE(status.out.find("\"workers\""), std::string::npos);
+  EXPECT_NE(status.out.find("\"second\""), std::string::npos);
+  EXPECT_EQ(status.out.find("\"first\""), std::string::npos) << status.out;
+  auto fourth = StartWorker("fourth", 30);
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "master did not finish";
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  ExpectSameAsReference(dir_, db_);
+}
+
+TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  auto worker = StartWorker("w", 30);
+  WaitForEvaluations(5);
+  auto pause = RunCommand({kCtl, "--db", db_, "pause", "rastrigin-it"}, (dir_ / "pause").string());
+  ASSERT_EQ(pause.code, 0) << pause.err;
+  std::this_thread::sleep_for(300ms);  // in-flight items drain
+  const uint64_t paused_at = Evaluations();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(Evaluations(), paused_at);
+  auto status = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string());
+  EXPECT_NE(status.out.find("\"paused\""), std::string::npos) << status.out;
+  auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
+  ASSERT_EQ(resume.code, 0) << resume.err;
+  WaitForEvaluations(paused_at + 5);
+  EXPECT_GT(Evaluations(), paused_at);
+  auto stop = RunCommand({kCtl, "--db", db_, "stop", "rastrigin-it"}, (dir_ / "stop").string());
+  ASSERT_EQ(stop.code, 0) << stop.err;
+  EXPECT_EQ(master->Wait(20s), std::optional<int>(0)) << master->Stderr();
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  EXPECT_EQ((*store)->FindRun("rastrigin-it")->state, "stopped");
+  auto bad = RunCommand({kCtl, "--db", db_, "best", "no-such-run"}, (dir_ / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+}
+
+// --- Bad network input. ---
+
+std::string Snapshot(const std::string& db) {
+  auto store = store::Store::Open(db, store::Store::Mode::kReadOnly);
+  if (!store.ok()) return "unreadable: " + store.error().message;
+  std::string s;
+  auto runs = (*store)->Runs();
+  if (!runs.ok()) return runs.error().message;
+  for (const auto& r : *runs) {
+    s += r.name + " " + r.state + " g" + std::to_string(r.generation) + " e" +
+         std::to_string(r.evaluations) + " d" + std::to_string(r.duplicates) + " s" +
+         std::to_string(r.stale) + "\n";
+    auto inds = (*store)->Individuals(r.id, r.generation);
+    if (!inds.ok()) return inds.error().message;
+    for (const auto& i : *inds)
+      s += std::to_string(i.index) + ":" + i.status + ":" + std::to_string(i.attempts) + " ";
+  }
+  return s;
+}
+
+TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  std::this_thread::sleep_for(200ms);
+  const std::string before = Snapshot(db_);
+
+  zmq::context_t ctx(1);
+  auto send_frames = [&](std::vector<std::string> frames) {
+    zmq::socket_t s(ctx, zmq::socket_type::dealer);
+    s.set(zmq::sockopt::linger, 2000);
+    s.connect(endpoint_);
+    for (size_t k = 0; k < frames.size(); ++k)
+      s.send(zmq::buffer(frames[k]), k + 1 < frames.size() ? zmq::send_flags::sndmore
+                                                           : zmq::send_flags::none);
+  };
+  wire::Envelope hello;
+  hello.set_version(1);
+  hello.mutable_hello()->set_name("evil");
+  hello.mutable_hello()->set_credit(5);
+  const std::string good = hello.SerializeAsString();
+  std::string random(300, '\0');
+  for (size_t k = 0; k < random.size(); ++k) random[k] = static_cast<char>(k * 7919 + 13);
+  wire::Envelope no_body;
+  no_body.set_version(1);
+  wire::Envelope huge;
+  huge.set_version(1);
+  huge.mutable_setup_reply()->set_text(std::string(5 << 20, 'x'));  // over our 4 MiB limit
+  wire::Envelope giant = huge;
+  giant.mutable_setup_reply()->set_text(std::string(20 << 20, 'x'));  // over ZeroMQ's limit
+
+  send_frames({random});
+  send_frames({good.substr(0, good.size() / 2)});  // truncated
+  send_frames({no_body.SerializeAsString()});
+  send_frames({std::string()});
+  send_frames({good, good});                       // two frames
+  send_frames({huge.SerializeAsString()});
+  send_frames({giant.SerializeAsString()});
+  for (int k = 0; k < 200; ++k) send_frames({random.substr(0, 1 + k)});  // a flood
+
+  // Wrong version: dropped, and answered with Reject.
+  {
+    zmq::socket_t s(ctx, zmq::socket_type::dealer);
+    s.set(zmq::sockopt::linger, 0);
+    s.connect(endpoint_);
+    wire::Envelope v99 = hello;
+    v99.set_version(99);
+    const std::string bytes = v99.SerializeAsString();
+    s.send(zmq::buffer(bytes), zmq::send_flags::none);
+    zmq::pollitem_t items[] = {{s.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::poll(items, 1, 5000ms);
+    ASSERT_TRUE(items[0].revents & ZMQ_POLLIN) << "no Reject for a wrong version";
+    zmq::message_t reply;
+    ASSERT_TRUE(s.recv(reply, zmq::recv_flags::none));
+    wire::Envelope e;
+    ASSERT_TRUE(e.ParseFromArray(reply.data(), static_cast<int>(reply.size())));
+    EXPECT_TRUE(e.has_reject());
+    EXPECT_EQ(e.reject().master_version(), 1u);
+  }
+
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(master->Running()) << master->Stderr();
+  auto status = RunCommand({kCtl, "--master", endpoint_, "status", "--json"},
+                           (dir_ / "ctl_status").string());
+  EXPECT_EQ(status.code, 0) << status.err;
+  EXPECT_EQ(Snapshot(db_), before);
+  const std::string log = master->Stderr();
+  EXPECT_NE(log.find("malformed or truncated"), std::string::npos) << log;
+  EXPECT_NE(log.find("oversized"), std::string::npos) << log;
+  EXPECT_NE(log.find("protocol version 99"), std::string::npos) << log;
+  EXPECT_NE(log.find("frames, expected 1"), std::string::npos) << log;
+
+  // And it still works: real workers finish the run as if nothing had happened.
+  auto a = StartWorker("a"), b = StartWorker("b");
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  ExpectSameAsReference(dir_, db_);
+}
+
+TEST_F(EvolutionIT, RefusesAForeignFileAndLeavesItUntouched) {
+  std::ofstream(db_) << "not a database, just notes\n";
+  auto r = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, kSetup), "--bind",
+                       "tcp://127.0.0.1:0", "--exit-when-done"},
+                      (dir_ / "master").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a SQLite database"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadFile(db_), "not a database, just notes\n");
+}
+
+// One short run with the physics (ODE) episode, twice: same result over the network.
+TEST_F(EvolutionIT, ShortPhysicsRunIsRepeatable) {
+  const char* setup = R"(name: "physics-it"
+seed: 5
+simulation { step_seconds: 0.02 }
+controller { type: "sine" sine { harmonics: 1 symmetric: true } }
+task { type: "forward" episode_seconds: 1 init_seconds: 0.2 }
+evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN sigma: 0.1 } }
+)";
+  std::string best[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string db = (dir_ / ("physics" + std::to_string(k) + ".db")).string();
+    auto r = RunCommand({kMaster, "--db", db, "--setup", WriteSetup(dir_, setup), "--bind",
+                         "tcp://127.0.0.1:0", "--local-workers", "2", "--exit-when-done"},
+                        (dir_ / ("master" + std::to_string(k))).string(), 120s);
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto store = store::Store::Open(db, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok());
+    auto run = (*store)->FindRun("physics-it");
+    EXPECT_EQ(run->state, "finished");
+    EXPECT_EQ(run->evaluations, 6u + 4u);
+    auto out = RunCommand({kCtl, "--db", db, "best", "physics-it", "--json"},
+                          (dir_ / ("best" + std::to_string(k))).string());
+    EXPECT_EQ(out.code, 0) << out.err;
+    best[k] = out.out;
+  }
+  EXPECT_EQ(best[0], best[1]);
+}
+
+}  // namespace
+}  // namespace simloid::testing
