@@ -7,3 +7,4 @@ if(TARGET evo-master AND TARGET evo-ctl AND TARGET evo-worker)
   target_compile_definitions(evolution_integration_test PRIVATE
     SIMLOID_BIN_DIR="$<TARGET_FILE_DIR:evo-master>")
 endif()
+

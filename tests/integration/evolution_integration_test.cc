@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -270,6 +271,41 @@ TEST_F(EvolutionIT, WorkersAttachAndDetachDuringARun) {
   ASSERT_TRUE(code.has_value()) << "master did not finish";
   EXPECT_EQ(*code, 0) << master->Stderr();
   ExpectSameAsReference(dir_, db_);
+}
+
+// A worker that hangs on its item must not stall the generation: when the queue is empty,
+// idle workers get backup copies of the oldest leases.
+TEST_F(EvolutionIT, HungWorkerDoesNotStallAGeneration) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  auto hung = StartWorker("hung", 600000);  // each "episode" takes 10 minutes
+  std::this_thread::sleep_for(300ms);        // it takes the first item
+  auto fast = StartWorker("fast");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto code = master->Wait(30s);
+  ASSERT_TRUE(code.has_value()) << "a hung worker stalled the run";
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s);
+  ExpectSameAsReference(dir_, db_);
+}
+
+// --jobs N: one supervisor, N episode processes; SIGTERM detaches them all with exit 0.
+TEST_F(EvolutionIT, JobsRunsEpisodeProcessesUnderOneSupervisor) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  Process worker({kWorker, "--master", endpoint_, "--jobs", "3", "--name", "multi"},
+                 (dir_ / "multi").string());
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  ExpectSameAsReference(dir_, db_);
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  std::set<std::string> names;
+  auto workers = (*store)->Workers();
+  ASSERT_TRUE(workers.ok());
+  for (const auto& w : *workers) names.insert(w.name);
+  EXPECT_TRUE(names.count("multi/1") && names.count("multi/2") && names.count("multi/3"));
+  worker.Signal(SIGTERM);
+  EXPECT_EQ(worker.Wait(10s), std::optional<int>(0)) << worker.Stderr();
 }
 
 TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
