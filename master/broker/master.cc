@@ -677,8 +677,7 @@ void Master::DropPeer(const std::string& id, const std::string& why) {
   std::vector<uint64_t> leases = it->second.leases;
   for (uint64_t lid : leases) ReleaseLease(lid);
   if (EnsureBatch().ok()) Write(TouchWorker(it->second, false));
-  // Acks still owed go out now; the peer may be gone, then they are dropped silently.
-  if (!it->second.acks.empty() && !store_->in_transaction()) it->second.acks.clear();
+  // Acks still owed are dropped with the peer: a worker that left no longer resends.
   peers_.erase(it);
 }
 

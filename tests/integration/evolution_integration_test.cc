@@ -334,6 +334,82 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   EXPECT_EQ(bad.code, 2);
 }
 
+// SIGTERM: the master commits and exits 0; started again with a second setup it resumes the
+// first run and serves both (fair share), and the first ends as if never interrupted.
+TEST_F(EvolutionIT, GracefulStopThenTwoRunsShareTheWorkers) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  auto worker = StartWorker("w", 20);
+  WaitForEvaluations(15);
+  master->Signal(SIGTERM);
+  EXPECT_EQ(master->Wait(10s), std::optional<int>(0)) << master->Stderr();
+  worker->Signal(SIGTERM);
+  EXPECT_EQ(worker->Wait(10s), std::optional<int>(0)) << worker->Stderr();
+
+  std::string second = kSetup;
+  second.replace(second.find("rastrigin-it"), 12, "sphere-second");
+  second.replace(second.find("\"rastrigin\""), 11, "\"sphere\"");
+  auto r = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, second), "--bind",
+                       "tcp://127.0.0.1:0", "--local-workers", "2", "--exit-when-done"},
+                      (dir_ / "master_both").string(), 60s);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("resuming"), std::string::npos);
+  ExpectSameAsReference(dir_, db_);
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  auto other = (*store)->FindRun("sphere-second");
+  ASSERT_TRUE(other.ok());
+  EXPECT_EQ(other->state, "finished");
+  EXPECT_EQ(other->evaluations, kExpectedEvaluations);
+  // Fair share: the two runs progressed side by side, not one after the other.
+  auto first_gens = (*store)->Generations((*store)->FindRun("rastrigin-it")->id);
+  auto second_gens = (*store)->Generations(other->id);
+  ASSERT_TRUE(first_gens.ok() && second_gens.ok());
+  EXPECT_LT(second_gens->front().started_at, first_gens->back().started_at);
+}
+
+// Incremental evolution (table A.2): a run started from another run's best (RUN_BEST) or from a
+// genome file written by evo-ctl (GENOME_FILE), lifted from 1 to 2 harmonics with zeros for
+// the new terms. Rastrigin scores a zero gene 0, so the lifted genome keeps its fitness.
+TEST_F(EvolutionIT, IncrementalEvolutionStartsFromAnotherRunsBest) {
+  auto r = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, kSetup), "--bind",
+                       "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
+                      (dir_ / "master_first").string(), 60s);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string genome_file = (dir_ / "best.genome").string();
+  auto out = RunCommand({kCtl, "--db", db_, "best", "rastrigin-it", "--out", genome_file},
+                        (dir_ / "ctl_out").string());
+  ASSERT_EQ(out.code, 0) << out.err;
+  double first_best;
+  {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    first_best = (*(*store)->Best((*store)->FindRun("rastrigin-it")->id))->fitness;
+  }
+  for (const std::string& init : std::vector<std::string>{"type: RUN_BEST run: \"rastrigin-it\"",
+                                 "type: GENOME_FILE genome_file: \"" + genome_file + "\""}) {
+    const std::string name = init.find("RUN_BEST") != std::string::npos ? "from-run" : "from-file";
+    const std::string setup = "name: \"" + name + "\"\nseed: 3\n"
+        "controller { type: \"sine\" sine { harmonics: 2 symmetric: true } }\n"
+        "task { type: \"rastrigin\" }\n"
+        "evolution { population: 8 selection: 3 max_generations: 2 padding: COPY\n"
+        "  init { " + init + " from_harmonics: 1 sigma: 0.000001 } }\n";
+    auto run = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, setup), "--bind",
+                           "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
+                          (dir_ / ("master_" + name)).string(), 60s);
+    ASSERT_EQ(run.code, 0) << run.err;
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok());
+    auto rec = (*store)->FindRun(name);
+    ASSERT_TRUE(rec.ok());
+    auto gen0 = (*store)->Individuals(rec->id, 0);
+    ASSERT_TRUE(gen0.ok());
+    ASSERT_FALSE(gen0->empty());
+    EXPECT_EQ(gen0->front().genome.size(), 51u) << name;  // 10 x (1 + 2 x 2) + 1
+    auto gens = (*store)->Generations(rec->id);
+    ASSERT_TRUE(gens.ok());
+    EXPECT_NEAR(*gens->front().best, first_best, 1e-3) << name;
+  }
+}
+
 // --- Bad network input. ---
 
 std::string Snapshot(const std::string& db) {
