@@ -508,6 +508,74 @@ TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
   ExpectSameAsReference(dir_, db_);
 }
 
+// First result wins; a repeat is counted and dropped, and one with other bits is recorded as
+// nondeterminism naming both build ids. Acks come only after the commit.
+TEST_F(EvolutionIT, DuplicateResultsAreCountedAndNondeterminismRecorded) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  zmq::context_t ctx(1);
+  auto session = [&](const std::string& name, const std::string& build) {
+    auto s = std::make_unique<zmq::socket_t>(ctx, zmq::socket_type::dealer);
+    s->set(zmq::sockopt::linger, 1000);
+    s->connect(endpoint_);
+    wire::Envelope hello;
+    hello.set_version(1);
+    hello.mutable_hello()->set_name(name);
+    hello.mutable_hello()->set_build_id(build);
+    hello.mutable_hello()->set_credit(1);
+    s->send(zmq::buffer(hello.SerializeAsString()), zmq::send_flags::none);
+    return s;
+  };
+  auto next = [](zmq::socket_t& s, wire::Envelope::BodyCase want) {
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      zmq::pollitem_t items[] = {{s.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 1, 100ms);
+      zmq::message_t m;
+      if (!(items[0].revents & ZMQ_POLLIN) || !s.recv(m, zmq::recv_flags::none)) continue;
+      wire::Envelope e;
+      if (e.ParseFromArray(m.data(), static_cast<int>(m.size())) && e.body_case() == want)
+        return e;
+    }
+    ADD_FAILURE() << "no message of type " << want;
+    return wire::Envelope();
+  };
+  auto result = [](const wire::Work& w, double fitness) {
+    wire::Envelope e;
+    e.set_version(1);
+    *e.mutable_result()->mutable_key() = w.key();
+    e.mutable_result()->set_fitness(fitness);
+    return e.SerializeAsString();
+  };
+  auto a = session("a", "build-A"), b = session("b", "build-B");
+  const wire::Work work = next(*a, wire::Envelope::kWork).work();
+  a->send(zmq::buffer(result(work, 1.5)), zmq::send_flags::none);
+  EXPECT_EQ(next(*a, wire::Envelope::kAck).ack().keys_size(), 1);
+  b->send(zmq::buffer(result(work, 1.5)), zmq::send_flags::none);   // same bits: a repeat
+  next(*b, wire::Envelope::kAck);
+  b->send(zmq::buffer(result(work, 1.75)), zmq::send_flags::none);  // other bits
+  next(*b, wire::Envelope::kAck);
+  master->Signal(SIGTERM);
+  ASSERT_EQ(master->Wait(10s), std::optional<int>(0));
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  auto run = (*store)->FindRun("rastrigin-it");
+  EXPECT_EQ(run->evaluations, 1u);
+  EXPECT_EQ(run->duplicates, 2u);
+  auto inds = (*store)->Individuals(run->id, 0);
+  EXPECT_EQ(*(*inds)[work.key().index()].fitness, 1.5);
+  EXPECT_EQ((*inds)[work.key().index()].build_id, "build-A");
+  auto events = (*store)->Events(run->id);
+  ASSERT_TRUE(events.ok());
+  int nondeterminism = 0;
+  for (const auto& e : *events) {
+    if (e.kind != "nondeterminism") continue;
+    ++nondeterminism;
+    EXPECT_NE(e.detail.find("build-A"), std::string::npos) << e.detail;
+    EXPECT_NE(e.detail.find("build-B"), std::string::npos) << e.detail;
+  }
+  EXPECT_EQ(nondeterminism, 1);
+}
+
 TEST_F(EvolutionIT, RefusesAForeignFileAndLeavesItUntouched) {
   std::ofstream(db_) << "not a database, just notes\n";
   auto r = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, kSetup), "--bind",
