@@ -145,10 +145,41 @@ int Capacity(const fs::path& dir, int clients, int threads, uint32_t credit, uin
   return 0;
 }
 
-double WorkerRate(const fs::path& dir, const std::string& bin, int workers, double seconds,
-                  double episode_seconds) {
-  const std::string db = (dir / ("scaling" + std::to_string(workers) + ".db")).string();
-  fs::remove(db);
+pid_t Spawn(const std::vector<std::string>& argv) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void Stop(pid_t pid) {
+  kill(pid, SIGTERM);
+  int status;
+  waitpid(pid, &status, 0);
+}
+
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double one = 0;
+  in >> one;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", one);
+  return buf;
+}
+
+// One master and one run; worker "b" is attached and detached so that 1-worker and 2-worker
+// windows alternate: drift in the machine's load hits both counts alike.
+int Scaling(const fs::path& dir, const std::string& bin, int rounds, double window,
+            double episode_seconds) {
+  const std::string db = (dir / "scaling.db").string();
   const std::string setup = (dir / "scaling.pbtxt").string();
   std::ofstream(setup) << "name: \"scaling\"\nseed: 3\nsimulation { step_seconds: 0.01 }\n"
                           "controller { type: \"sine\" sine { harmonics: 1 symmetric: true } }\n"
@@ -157,27 +188,38 @@ double WorkerRate(const fs::path& dir, const std::string& bin, int workers, doub
                        << " init_seconds: 1 }\n"
                           "evolution { population: 50 selection: 10 max_generations: 1000000 "
                           "init { type: GAUSSIAN sigma: 0.1 } }\n";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string exe = bin + "/evo-master", n = std::to_string(workers);
-    int devnull = open("/dev/null", O_WRONLY);
-    dup2(devnull, 2);
-    dup2(devnull, 1);
-    execl(exe.c_str(), exe.c_str(), "--db", db.c_str(), "--setup", setup.c_str(), "--bind",
-          "tcp://127.0.0.1:0", "--local-workers", n.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+  const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(47000 + getpid() % 1000);
+  const pid_t master = Spawn({bin + "/evo-master", "--db", db, "--setup", setup, "--bind", endpoint});
+  auto worker = [&](const char* name) {
+    return Spawn({bin + "/evo-worker", "--master", endpoint, "--jobs", "1", "--name", name});
+  };
+  auto measure = [&] {
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // attach, load the robot
+    const uint64_t e0 = DurableEvaluations(db, "scaling");
+    const auto t0 = Clock::now();
+    std::this_thread::sleep_for(std::chrono::duration<double>(window));
+    const uint64_t e1 = DurableEvaluations(db, "scaling");
+    return (e1 - e0) / std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  const std::string load_before = LoadAverage();
+  const pid_t a = worker("a");
+  double one = 0, two = 0;
+  for (int r = 0; r < rounds; ++r) {
+    one += measure();
+    const pid_t b = worker("b");
+    two += measure();
+    Stop(b);
   }
-  // Past start-up (workers loading the robot), then a measured window.
-  std::this_thread::sleep_for(std::chrono::seconds(3));
-  const uint64_t e0 = DurableEvaluations(db, "scaling");
-  const auto t0 = Clock::now();
-  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-  const uint64_t e1 = DurableEvaluations(db, "scaling");
-  const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
-  kill(pid, SIGTERM);
-  int status;
-  waitpid(pid, &status, 0);
-  return (e1 - e0) / dt;
+  Stop(a);
+  Stop(master);
+  one /= rounds;
+  two /= rounds;
+  std::printf("scaling: physics episodes of %.1f s (+1 s init), %d alternating rounds of %.0f s: "
+              "1 worker %.2f evals/s, 2 workers %.2f evals/s: %.2fx (goal 1.9x); "
+              "%u cores, load average %s before, %s after\n",
+              episode_seconds, rounds, window, one, two, one > 0 ? two / one : 0.0,
+              std::thread::hardware_concurrency(), load_before.c_str(), LoadAverage().c_str());
+  return 0;
 }
 
 }  // namespace
@@ -186,7 +228,8 @@ int main(int argc, char** argv) {
   CLI::App app{"master_bench: master capacity and worker scaling, measured in one run"};
   int clients = 32, threads = 2;
   uint32_t credit = 16, population = 1000, selection = 100;
-  double seconds = 5, scaling_seconds = 20, episode_seconds = 3;
+  double seconds = 5, scaling_seconds = 5, episode_seconds = 3;
+  int rounds = 3;
   bool capacity = true, scaling = true;
   app.add_option("--clients", clients, "In-process clients")->capture_default_str();
   app.add_option("--client-threads", threads, "Threads the clients share")->capture_default_str();
@@ -196,6 +239,7 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "Measured window of the capacity test")->capture_default_str();
   app.add_option("--scaling-seconds", scaling_seconds, "Measured window per worker count")
       ->capture_default_str();
+  app.add_option("--rounds", rounds, "Alternating 1-worker/2-worker rounds")->capture_default_str();
   app.add_option("--episode-seconds", episode_seconds, "Simulated seconds per physics episode")
       ->capture_default_str();
   app.add_flag("!--no-capacity", capacity, "Skip the capacity test");
@@ -209,12 +253,7 @@ int main(int argc, char** argv) {
   if (capacity) rc |= Capacity(dir, clients, threads, credit, population, selection, seconds);
   if (scaling) {
     const std::string bin = fs::read_symlink("/proc/self/exe").parent_path().string();
-    const double one = WorkerRate(dir, bin, 1, scaling_seconds, episode_seconds);
-    const double two = WorkerRate(dir, bin, 2, scaling_seconds, episode_seconds);
-    std::printf("scaling: physics episodes of %.1f s (+1 s init): 1 worker %.2f evals/s, "
-                "2 workers %.2f evals/s: %.2fx (goal 1.9x), %u cores here\n",
-                episode_seconds, one, two, one > 0 ? two / one : 0.0,
-                std::thread::hardware_concurrency());
+    rc |= Scaling(dir, bin, rounds, scaling_seconds, episode_seconds);
   }
   fs::remove_all(dir);
   return rc;
