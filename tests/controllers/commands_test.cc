@@ -168,7 +168,7 @@ TEST(ControllerCommand, BadInputExitsTwo) {
   Output wrong = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome " + short_genome +
                      " --seconds 1");
   EXPECT_EQ(wrong.exit_code, 2);
-  EXPECT_NE(wrong.err.find("expected 51 genes, got 3"), std::string::npos) << wrong.err;
+  EXPECT_NE(wrong.err.find("expected 51 genes for controller 'sine', got 3"), std::string::npos) << wrong.err;
   Output bad_type = RunWorker("genome --setup " + kSetups + "a1-sine-n2.pbtxt --set controller.type=tcp");
   EXPECT_EQ(bad_type.exit_code, 2);
   EXPECT_NE(bad_type.err.find("neural_oscillator"), std::string::npos) << bad_type.err;

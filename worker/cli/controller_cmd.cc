@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "common/genome_file.h"
 #include "common/setup_cli.h"
 #include "worker/cli/command.h"
 #include "worker/controllers/controller_registry.h"
@@ -37,18 +36,10 @@ int RunController(const ControllerOptions& o) {
   if (!layout) return Fail(layout.error().message);
 
   // Without --genome the controller's own initial values play, as in `evo-worker eval`.
-  std::vector<double> genome;
-  if (!o.genome_path.empty()) {
-    auto read = ReadGenomeFile(o.genome_path);
-    if (!read) return Fail(read.error().message);
-    genome = std::move(*read);
-  } else {
-    for (const GeneSpec& g : *layout) genome.push_back(g.init);
-  }
-  auto controller = CreateController(*setup, *names, genome);
-  if (!controller) return Fail(o.genome_path.empty() ? controller.error().message
-                                                     : o.genome_path + ": " +
-                                                           controller.error().message);
+  auto genome = ReadGenomeForLayout(*layout, setup->controller().type(), o.genome_path);
+  if (!genome) return Fail(genome.error().message);
+  auto controller = CreateController(*setup, *names, *genome);
+  if (!controller) return Fail(controller.error().message);
 
   const double period = (*controller)->update_period_seconds() > 0
                             ? (*controller)->update_period_seconds()

@@ -3,7 +3,6 @@
 #include <fstream>
 #include <iostream>
 
-#include "common/genome_file.h"
 #include "common/json.h"
 #include "common/setup_cli.h"
 #include "simloid/build_info.h"
@@ -23,12 +22,9 @@ struct EvalOptions {
 
 // Without --genome the controller's own initial values are played (all zeros for most).
 Result<std::vector<double>> GenomeFor(const Setup& setup, const std::string& path) {
-  if (!path.empty()) return ReadGenomeFile(path);
   auto layout = GenomeLayoutForSetup(setup);
   if (!layout) return layout.error();
-  std::vector<double> genome;
-  for (const auto& gene : *layout) genome.push_back(gene.init);
-  return genome;
+  return ReadGenomeForLayout(*layout, setup.controller().type(), path);
 }
 
 int RunEval(const EvalOptions& o) {

@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "common/genome_file.h"
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
 #include "worker/cli/command.h"
@@ -56,18 +55,9 @@ int RunExport(const ExportOptions& o) {
 
   auto layout = DescribeGenome(*setup, names);
   if (!layout) return Fail(layout.error().message);
-  std::vector<double> genome;
-  if (!o.genome_path.empty()) {
-    auto read = ReadGenomeFile(o.genome_path);
-    if (!read) return Fail(read.error().message);
-    genome = std::move(*read);
-  } else {
-    for (const GeneSpec& g : *layout) genome.push_back(g.init);
-  }
-  if (genome.size() != layout->size())
-    return Fail((o.genome_path.empty() ? std::string("genome") : o.genome_path) + ": expected " +
-                std::to_string(layout->size()) + " genes for controller '" +
-                setup->controller().type() + "', got " + std::to_string(genome.size()));
+  auto read = ReadGenomeForLayout(*layout, setup->controller().type(), o.genome_path);
+  if (!read) return Fail(read.error().message);
+  const std::vector<double> genome = std::move(*read);
 
   record.hz = o.hz;
   record.period = o.period;

@@ -47,4 +47,11 @@ Result<std::vector<GeneSpec>> GenomeLayoutForSetup(const Setup& setup);
 Result<std::vector<double>> LiftGenome(const Setup& to, uint32_t from_harmonics,
                                        std::span<const double> genome);
 
+// The genome a command plays: the genome file at `path`, or the controller's initial values
+// when `path` is empty. A file whose size does not fit the layout is an Error naming the file,
+// the controller and both sizes, before any controller or world is built.
+Result<std::vector<double>> ReadGenomeForLayout(std::span<const GeneSpec> layout,
+                                                const std::string& controller_type,
+                                                const std::string& path);
+
 }  // namespace simloid

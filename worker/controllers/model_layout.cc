@@ -1,4 +1,5 @@
 // The parts of the registry that need the robot's URDF (simloid_model; still no ODE).
+#include "common/genome_file.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/sim/robot_model.h"
@@ -26,6 +27,24 @@ Result<std::vector<double>> LiftGenome(const Setup& to, uint32_t from_harmonics,
   auto names = ServoNamesForSetup(to);
   if (!names.ok()) return names.error();
   return LiftGenome(to, from_harmonics, genome, *names);
+}
+
+Result<std::vector<double>> ReadGenomeForLayout(std::span<const GeneSpec> layout,
+                                                const std::string& controller_type,
+                                                const std::string& path) {
+  std::vector<double> genome;
+  if (path.empty()) {
+    for (const GeneSpec& g : layout) genome.push_back(g.init);
+    return genome;
+  }
+  auto read = ReadGenomeFile(path);
+  if (!read.ok()) return read.error();
+  if (read->size() != layout.size()) {
+    return MakeError(path + ": expected " + std::to_string(layout.size()) +
+                     " genes for controller '" + controller_type + "', got " +
+                     std::to_string(read->size()));
+  }
+  return std::move(*read);
 }
 
 }  // namespace simloid

@@ -171,7 +171,7 @@ EpisodeResult EpisodeRunner::result() const {
 void EpisodeRunner::WriteTraceHeader(std::ostream& out) const {
   out << "t";
   for (const auto& name : world_->servo_names()) out << ',' << name << ".target," << name << ".angle";
-  out << ",hip_x,hip_y,hip_z";
+  out << ",hip_x,hip_y,hip_z,hip_yaw,feet_x,feet_y";
   auto acc = world_->accelerometers();
   for (size_t i = 0; i < acc.size(); ++i) out << ",accel" << i / 2 << (i % 2 ? ".y" : ".x");
   out << ",left_contact,right_contact\n";
@@ -194,6 +194,11 @@ void EpisodeRunner::WriteTraceRow(std::ostream& out) const {
   for (int k = 0; k < 3; ++k) {
     out << ',';
     num(hip[k]);
+  }
+  const Eigen::Vector3d feet = world_->feet_midpoint();
+  for (double v : {Yaw(world_->hip_rotation()), feet.x(), feet.y()}) {
+    out << ',';
+    num(v);
   }
   for (double a : world_->accelerometers()) {
     out << ',';
