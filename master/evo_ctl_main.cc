@@ -124,60 +124,82 @@ int Control(const Options& o, wire::ControlRequest::Command command) {
   return 0;
 }
 
-int Best(const Options& o) {
+// best and history read the same document from a running master (--master) or from the file.
+Result<json::Value> RunDocument(const Options& o, wire::ControlRequest::Command command) {
+  if (!o.master.empty()) {
+    wire::ControlRequest req;
+    req.set_command(command);
+    req.set_run(o.run);
+    auto reply = Ask(o.master, req, o.timeout_seconds);
+    if (!reply.ok()) return reply.error();
+    if (!reply->ok()) return MakeError(reply->error());
+    auto parsed = json::Parse(reply->json());
+    if (!parsed.ok()) return MakeError("bad reply from " + o.master + ": " + parsed.error().message);
+    return parsed;
+  }
   auto db = OpenDb(o);
-  if (!db.ok()) return Fail(db.error().message, 2);
-  auto run = (*db)->FindRun(o.run);
-  if (!run.ok()) return Fail(run.error().message, 2);
-  auto best = (*db)->Best(run->id);
-  if (!best.ok()) return Fail(best.error().message);
-  if (!best->has_value()) return Fail("run '" + run->name + "' has no completed generation yet");
-  const store::BestRecord& b = **best;
+  if (!db.ok()) return db.error();
+  return command == wire::ControlRequest::BEST ? master::BestDocument(**db, o.run)
+                                               : master::HistoryDocument(**db, o.run);
+}
+
+int Best(const Options& o) {
+  auto doc = RunDocument(o, wire::ControlRequest::BEST);
+  if (!doc.ok()) return Fail(doc.error().message, 2);
+  const json::Value* genes = doc->find("genome");
+  const json::Value* fitness = doc->find("fitness");
+  if (!genes || !genes->is_array() || !fitness || !fitness->is_number())
+    return Fail("best: reply without fitness and genome");
+  std::vector<double> genome;
+  for (const json::Value& g : genes->as_array()) {
+    if (!g.is_number()) return Fail("best: a gene is not a number");
+    genome.push_back(g.as_number());
+  }
+  auto text = [&](const char* key) {
+    const json::Value* v = doc->find(key);
+    return v && v->is_string() ? v->as_string() : std::string();
+  };
+  auto count = [&](const char* key) {
+    const json::Value* v = doc->find(key);
+    return v && v->is_number() ? static_cast<unsigned long long>(v->as_number()) : 0ULL;
+  };
+  char summary[256];
+  std::snprintf(summary, sizeof summary, "run %llu '%s' generation %llu index %llu fitness %.17g",
+                count("run_id"), text("run").c_str(), count("generation"), count("index"),
+                fitness->as_number());
   if (!o.out.empty()) {
-    char comment[256];
-    std::snprintf(comment, sizeof comment, "run %lld '%s' generation %llu index %u fitness %.17g",
-                  static_cast<long long>(run->id), run->name.c_str(),
-                  static_cast<unsigned long long>(b.generation), b.index, b.fitness);
-    if (simloid::Status s = WriteGenomeFile(o.out, b.genome, comment); !s.ok())
+    if (simloid::Status s = WriteGenomeFile(o.out, genome, summary); !s.ok())
       return Fail(s.error().message);
   }
   if (o.json) {
-    json::Array genome;
-    for (double g : b.genome) genome.emplace_back(g);
-    json::Value v = json::Object{};
-    v.set("run", run->name);
-    v.set("fitness", b.fitness);
-    v.set("genome", std::move(genome));
-    v.set("generation", b.generation);
-    v.set("index", static_cast<uint64_t>(b.index));
-    std::cout << json::Dump(v) << "\n";
+    std::cout << json::Dump(*doc) << "\n";
   } else {
-    std::printf("run %lld '%s': best fitness %.17g (generation %llu, index %u)\n",
-                static_cast<long long>(run->id), run->name.c_str(), b.fitness,
-                static_cast<unsigned long long>(b.generation), b.index);
-    if (o.out.empty()) std::cout << FormatGenome(b.genome);
+    std::printf("%s\n", summary);
+    if (o.out.empty()) std::cout << FormatGenome(genome);
   }
   return 0;
 }
 
 int History(const Options& o) {
-  auto db = OpenDb(o);
-  if (!db.ok()) return Fail(db.error().message, 2);
-  auto run = (*db)->FindRun(o.run);
-  if (!run.ok()) return Fail(run.error().message, 2);
-  auto generations = (*db)->Generations(run->id);
-  if (!generations.ok()) return Fail(generations.error().message);
-  auto num = [](const std::optional<double>& v) {
-    if (!v) return std::string();
+  auto doc = RunDocument(o, wire::ControlRequest::HISTORY);
+  if (!doc.ok()) return Fail(doc.error().message, 2);
+  const json::Value* rows = doc->find("generations");
+  if (!rows || !rows->is_array()) return Fail("history: reply without generations");
+  if (o.json) {
+    std::cout << json::Dump(*doc) << "\n";
+    return 0;
+  }
+  auto cell = [](const json::Value& row, const char* key) {
+    const json::Value* v = row.find(key);
+    if (!v || !v->is_number()) return std::string();
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", *v);
+    std::snprintf(buf, sizeof buf, "%.17g", v->as_number());
     return std::string(buf);
   };
   std::printf("generation,best,mean,min\n");
-  for (const auto& g : *generations) {
-    if (g.state != "done") continue;
-    std::printf("%llu,%s,%s,%s\n", static_cast<unsigned long long>(g.generation),
-                num(g.best).c_str(), num(g.mean).c_str(), num(g.min).c_str());
+  for (const json::Value& row : rows->as_array()) {
+    std::printf("%s,%s,%s,%s\n", cell(row, "generation").c_str(), cell(row, "best").c_str(),
+                cell(row, "mean").c_str(), cell(row, "min").c_str());
   }
   return 0;
 }
@@ -219,6 +241,7 @@ int main(int argc, char** argv) {
   auto* history = app.add_subcommand("history", "Best, mean and min fitness per generation");
   history->add_option("RUN", o.run, "Run name or number")->required();
   history->add_flag("--csv", o.csv, "CSV with header generation,best,mean,min (the default)");
+  history->add_flag("--json", o.json, "JSON: {run, run_id, generations: [{generation, best, mean, min}]}");
   history->callback([&] { code = History(o); });
 
   try {

@@ -690,6 +690,19 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
     case wire::ControlRequest::STATUS:
       r->set_json(json::Dump(StatusJson(), -1));
       break;
+    case wire::ControlRequest::BEST:
+    case wire::ControlRequest::HISTORY: {
+      // Ended runs too: the database, not runs_, knows every run the file holds.
+      auto doc = req.command() == wire::ControlRequest::BEST ? BestDocument(*store_, req.run())
+                                                             : HistoryDocument(*store_, req.run());
+      if (doc.ok()) {
+        r->set_json(json::Dump(*doc, -1));
+      } else {
+        r->set_ok(false);
+        r->set_error(doc.error().message);
+      }
+      break;
+    }
     case wire::ControlRequest::PAUSE:
     case wire::ControlRequest::RESUME:
     case wire::ControlRequest::STOP: {

@@ -129,6 +129,48 @@ Result<json::Value> StatusFromStore(store::Store& store) {
   return StatusDocument(statuses, attached, "db");
 }
 
+Result<json::Value> BestDocument(store::Store& store, const std::string& run_key) {
+  auto run = store.FindRun(run_key);
+  if (!run.ok()) return run.error();
+  auto best = store.Best(run->id);
+  if (!best.ok()) return best.error();
+  if (!best->has_value())
+    return MakeError("run '" + run->name + "' has no completed generation yet");
+  const store::BestRecord& b = **best;
+  json::Array genome(b.genome.begin(), b.genome.end());
+  json::Value v = json::Object{};
+  v.set("run", run->name);
+  v.set("run_id", run->id);
+  v.set("fitness", b.fitness);
+  v.set("genome", std::move(genome));
+  v.set("generation", b.generation);
+  v.set("index", static_cast<uint64_t>(b.index));
+  return v;
+}
+
+Result<json::Value> HistoryDocument(store::Store& store, const std::string& run_key) {
+  auto run = store.FindRun(run_key);
+  if (!run.ok()) return run.error();
+  auto generations = store.Generations(run->id);
+  if (!generations.ok()) return generations.error();
+  auto number = [](const std::optional<double>& v) { return v ? json::Value(*v) : json::Value(); };
+  json::Array rows;
+  for (const store::GenerationRecord& g : *generations) {
+    if (g.state != "done") continue;
+    json::Value row = json::Object{};
+    row.set("generation", g.generation);
+    row.set("best", number(g.best));
+    row.set("mean", number(g.mean));
+    row.set("min", number(g.min));
+    rows.push_back(std::move(row));
+  }
+  json::Value v = json::Object{};
+  v.set("run", run->name);
+  v.set("run_id", run->id);
+  v.set("generations", std::move(rows));
+  return v;
+}
+
 std::string FormatStatus(const json::Value& doc) {
   std::string out;
   char line[512];

@@ -43,6 +43,15 @@ json::Value StatusDocument(const std::vector<RunStatus>& runs,
 inline constexpr double kAttachedWindowSeconds = 15;
 Result<json::Value> StatusFromStore(store::Store& store);
 
+// `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index"}; an
+// Error when the run is unknown or has no completed generation yet. Genes survive the JSON
+// round trip bit for bit (17 significant digits).
+Result<json::Value> BestDocument(store::Store& store, const std::string& run_key);
+
+// `evo-ctl history RUN`: {"run", "run_id", "generations": [{generation, best, mean, min}]} over
+// the completed generations, oldest first.
+Result<json::Value> HistoryDocument(store::Store& store, const std::string& run_key);
+
 // The human-readable table of a status document.
 std::string FormatStatus(const json::Value& status);
 

@@ -311,13 +311,27 @@ TEST_F(EvolutionIT, JobsRunsEpisodeProcessesUnderOneSupervisor) {
 TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   auto master = StartMaster("tcp://127.0.0.1:0", true);
   auto worker = StartWorker("w", 30);
-  WaitForEvaluations(5);
+  WaitForEvaluations(14);  // generation 0 (12) is complete, so there is a best to read
   auto pause = RunCommand({kCtl, "--db", db_, "pause", "rastrigin-it"}, (dir_ / "pause").string());
   ASSERT_EQ(pause.code, 0) << pause.err;
   std::this_thread::sleep_for(300ms);  // in-flight items drain
   const uint64_t paused_at = Evaluations();
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(Evaluations(), paused_at);
+  // best and history read the same from the running master's socket as from its file.
+  for (const char* command : {"best", "history"}) {
+    auto from_master = RunCommand({kCtl, "--master", endpoint_, command, "rastrigin-it", "--json"},
+                                  (dir_ / (std::string(command) + "_master")).string());
+    auto from_db = RunCommand({kCtl, "--db", db_, command, "rastrigin-it", "--json"},
+                              (dir_ / (std::string(command) + "_db")).string());
+    EXPECT_EQ(from_master.code, 0) << from_master.err;
+    EXPECT_EQ(from_db.code, 0) << from_db.err;
+    EXPECT_EQ(from_master.out, from_db.out);
+  }
+  auto unknown = RunCommand({kCtl, "--master", endpoint_, "best", "no-such-run"},
+                            (dir_ / "unknown").string());
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("no-such-run"), std::string::npos) << unknown.err;
   auto status = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string());
   EXPECT_NE(status.out.find("\"paused\""), std::string::npos) << status.out;
   auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
