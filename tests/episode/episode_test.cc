@@ -72,28 +72,57 @@ TEST(EpisodeTest, QuickStepIsDeterministicAfterOtherEpisodes) {
   EXPECT_EQ(Bits(a->fitness), Bits(b->fitness));
 }
 
-TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
-  std::string cmd = std::string(EVO_WORKER_PATH) + " eval --json --setup " + SIMLOID_SOURCE_DIR +
-                    "/deploy/setups/stand.pbtxt --set task.episode_seconds=2";
-  std::string outputs[2];
-  for (auto& out : outputs) {
-    std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
-    ASSERT_NE(p, nullptr);
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
+// `evo-worker eval --json ARGS` in a process of its own, its output parsed.
+json::Value EvalInOtherProcess(const std::string& args) {
+  const std::string cmd = std::string(EVO_WORKER_PATH) + " eval --json " + args;
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  if (!p) {
+    ADD_FAILURE() << "cannot run " << cmd;
+    return {};
   }
-  auto a = json::Parse(outputs[0]);
-  auto b = json::Parse(outputs[1]);
-  ASSERT_TRUE(a.ok()) << outputs[0];
-  ASSERT_TRUE(b.ok()) << outputs[1];
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
+  auto parsed = json::Parse(out);
+  if (!parsed.ok() || !parsed->find("fitness")) {
+    ADD_FAILURE() << cmd << " printed: " << out;
+    return json::Object{{"fitness", json::Value(-1.0)}, {"steps", json::Value(0)}};
+  }
+  return *parsed;
+}
+
+TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
+  const std::string args = std::string("--setup ") + SIMLOID_SOURCE_DIR +
+                           "/deploy/setups/stand.pbtxt --set task.episode_seconds=2";
+  json::Value a = EvalInOtherProcess(args), b = EvalInOtherProcess(args);
   // JSON numbers are written shortest-round-trip, so equal text means equal bits.
-  EXPECT_EQ(Bits(a->find("fitness")->as_number()), Bits(b->find("fitness")->as_number()));
-  EXPECT_EQ(a->find("steps")->as_number(), b->find("steps")->as_number());
+  EXPECT_EQ(Bits(a.find("fitness")->as_number()), Bits(b.find("fitness")->as_number()));
+  EXPECT_EQ(a.find("steps")->as_number(), b.find("steps")->as_number());
   simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=2"});
   auto here = RunEpisode(setup, {}, setup.seed());
   ASSERT_TRUE(here.ok());
-  EXPECT_EQ(Bits(here->fitness), Bits(a->find("fitness")->as_number()));
+  EXPECT_EQ(Bits(here->fitness), Bits(a.find("fitness")->as_number()));
+}
+
+// The README's gait command: the shipped Sine N2 genome walks at least 1 m in 10 s without
+// falling or leaving the line, and the walk is the same bits here as in another process.
+TEST(EpisodeTest, ShippedGaitWalksOneMetreInTenSeconds) {
+  const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
+  json::Value r = EvalInOtherProcess(std::string("--setup ") + SIMLOID_SOURCE_DIR +
+                                     "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=10"
+                                     " --genome " + genome_path);
+  ASSERT_TRUE(r.find("aborted") && r.find("abort_reason"));
+  EXPECT_FALSE(r.find("aborted")->as_bool()) << r.find("abort_reason")->as_string();
+  EXPECT_GE(r.find("fitness")->as_number(), 1.0);
+  EXPECT_EQ(r.find("sim_seconds")->as_number(), 11.0);  // 1 s init + 10 s walking
+
+  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10"});
+  auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine", genome_path);
+  ASSERT_TRUE(genome.ok()) << genome.error().message;
+  auto here = RunEpisode(setup, *genome, setup.seed());
+  ASSERT_TRUE(here.ok()) << here.error().message;
+  EXPECT_EQ(Bits(here->fitness), Bits(r.find("fitness")->as_number()));
 }
 
 TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
@@ -118,14 +147,19 @@ TEST(EpisodeTest, DeepSquatCountsAsFall) {
   EXPECT_LT(r->fitness, 5.0);
 }
 
+// Both hips rolled the same way from the first step: the hip shifts sideways by more than the
+// 2 cm this setup allows, without falling.
+simloid::Setup LeanSideways(const std::string& task) {
+  return Load("stand.pbtxt", {"task.type=" + task, "task.max_deviation_m=0.02",
+                              "controller.pose.angles_rad.l_hip_roll=0.2",
+                              "controller.pose.angles_rad.r_hip_roll=-0.2",
+                              "controller.pose.angles_rad.l_ankle_roll=-0.2",
+                              "controller.pose.angles_rad.r_ankle_roll=0.2",
+                              "task.init_seconds=0", "task.fall_drop_m=1"});
+}
+
 TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
-  // Both hips rolled: the hips shift sideways by more than the 2 cm this setup allows.
-  simloid::Setup setup = Load("stand.pbtxt", {"task.type=forward", "task.max_deviation_m=0.02",
-                                     "controller.pose.angles_rad.l_hip_roll=0.2",
-                                     "controller.pose.angles_rad.r_hip_roll=-0.2",
-                                     "controller.pose.angles_rad.l_ankle_roll=-0.2",
-                                     "controller.pose.angles_rad.r_ankle_roll=0.2",
-                                     "task.init_seconds=0", "task.fall_drop_m=1"});
+  simloid::Setup setup = LeanSideways("forward");
   auto r = RunEpisode(setup, {}, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
@@ -134,12 +168,7 @@ TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
 }
 
 TEST(EpisodeTest, LeavingTheCircleAborts) {
-  simloid::Setup setup = Load("stand.pbtxt", {"task.type=turn", "task.max_deviation_m=0.02",
-                                     "controller.pose.angles_rad.l_hip_roll=0.2",
-                                     "controller.pose.angles_rad.r_hip_roll=-0.2",
-                                     "controller.pose.angles_rad.l_ankle_roll=-0.2",
-                                     "controller.pose.angles_rad.r_ankle_roll=0.2",
-                                     "task.init_seconds=0", "task.fall_drop_m=1"});
+  simloid::Setup setup = LeanSideways("turn");
   auto r = RunEpisode(setup, {}, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
