@@ -83,16 +83,26 @@ TEST(KeyframeExport, RecordingPlaysBackWithinOneQuantizationStep) {
   EXPECT_EQ(TargetsAt(*played, 60.0), TargetsAt(*played, 5.0));
 }
 
-TEST(KeyframeExport, OneSinePeriodLoopsForever) {
-  simloid::Setup s = SineSetup(2);
-  auto genome = Genome(51, 4, -1.0);
-  const double period = 1.0 / SineFrequencyHz(s.controller().sine(), genome[0]);
+double SinePeriodSeconds(const Setup& s, const std::vector<double>& genome) {
+  return 1.0 / SineFrequencyHz(s.controller().sine(), genome[0]);
+}
+
+// One full step of a sine gait at 10 keyframes per second, as `export-keyframes --period` does.
+Result<KeyframeMotion> RecordOneSinePeriod(const Setup& s, const std::vector<double>& genome) {
   auto make = [&] { return CreateController(s, BioloidServos(), genome); };
   RecordOptions options;
   options.hz = 10;
   options.period = true;
-  options.period_seconds = period;
-  auto motion = RecordKeyframes(make, BioloidServos(), options);
+  options.period_seconds = SinePeriodSeconds(s, genome);
+  return RecordKeyframes(make, BioloidServos(), options);
+}
+
+TEST(KeyframeExport, OneSinePeriodLoopsForever) {
+  simloid::Setup s = SineSetup(2);
+  auto genome = Genome(51, 4, -1.0);
+  const double period = SinePeriodSeconds(s, genome);
+  auto make = [&] { return CreateController(s, BioloidServos(), genome); };
+  auto motion = RecordOneSinePeriod(s, genome);
   ASSERT_TRUE(motion.ok()) << motion.error().message;
   const size_t n = motion->keyframes.size();
   EXPECT_EQ(n, static_cast<size_t>(std::lround(period * 10)));
@@ -168,13 +178,8 @@ std::vector<double> Fields(const std::string& line) {
 TEST(KeyframeExport, MtnFileFollowsTheRoboPlusLayout) {
   simloid::Setup s = SineSetup(1);
   auto genome = Genome(31, 5, -1.2);
-  const double period = 1.0 / SineFrequencyHz(s.controller().sine(), genome[0]);
-  auto make = [&] { return CreateController(s, BioloidServos(), genome); };
-  RecordOptions options;
-  options.hz = 10;
-  options.period = true;
-  options.period_seconds = period;
-  auto motion = RecordKeyframes(make, BioloidServos(), options);
+  const double period = SinePeriodSeconds(s, genome);
+  auto motion = RecordOneSinePeriod(s, genome);
   ASSERT_TRUE(motion.ok());
   const size_t n = motion->keyframes.size();
   ASSERT_GT(n, 7u) << "the test wants a loop spanning several pages";
