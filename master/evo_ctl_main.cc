@@ -26,6 +26,7 @@ struct Options {
   double timeout_seconds = 5;
   bool json = false, csv = false;
   std::string run, out;
+  std::vector<std::string> assignments;
 };
 
 int Fail(const std::string& message, int code = 1) {
@@ -115,6 +116,7 @@ int Control(const Options& o, wire::ControlRequest::Command command) {
   wire::ControlRequest req;
   req.set_command(command);
   req.set_run(o.run);
+  for (const std::string& a : o.assignments) req.add_assignments(a);
   auto reply = Ask(*endpoint, req, o.timeout_seconds);
   if (!reply.ok()) {
     return Fail(reply.error().message +
@@ -231,6 +233,14 @@ int main(int argc, char** argv) {
     sub->add_option("RUN", o.run, "Run name or number")->required();
     sub->callback([&o, &code, command = command] { code = Control(o, command); });
   }
+
+  auto* set = app.add_subcommand(
+      "set", "Change evolution parameters of a running run from its next generation on");
+  set->add_option("RUN", o.run, "Run name or number")->required();
+  set->add_option("ASSIGNMENTS", o.assignments,
+                  "field.path=value, e.g. evolution.gene_mutation_sigma=0.02 (repeatable)")
+      ->required();
+  set->callback([&] { code = Control(o, wire::ControlRequest::SET); });
 
   auto* best = app.add_subcommand("best", "The best individual of a run");
   best->add_option("RUN", o.run, "Run name or number")->required();

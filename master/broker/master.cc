@@ -703,6 +703,16 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
       }
       break;
     }
+    case wire::ControlRequest::SET: {
+      LiveRun* run = FindRun(req.run());
+      Status s = run ? ChangeParameters(*run, {req.assignments().begin(), req.assignments().end()})
+                     : Status(MakeError("no unfinished run named or numbered '" + req.run() + "'"));
+      if (!s.ok()) {
+        r->set_ok(false);
+        r->set_error(s.error().message);
+      }
+      break;
+    }
     case wire::ControlRequest::PAUSE:
     case wire::ControlRequest::RESUME:
     case wire::ControlRequest::STOP: {
@@ -735,6 +745,25 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
       r->set_error("unknown command");
   }
   Send(peer, reply);
+}
+
+Status Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments) {
+  auto changed = evo::ChangeDuringRun(run.setup, assignments);
+  if (!changed.ok()) return changed.error();
+  if (Status s = EnsureBatch(); !s.ok()) return MakeError("database unavailable");
+  std::string detail = "from generation " + std::to_string(run.generation + 1) + ":";
+  for (const std::string& a : assignments) detail += " " + a;
+  run.setup = std::move(*changed);
+  run.record.setup_text = SetupToText(run.setup);
+  run.record.setup_hash = SetupHash(run.setup);
+  // Items already out name the old hash; both texts stay servable.
+  setups_by_hash_[run.record.setup_hash] = run.record.setup_text;
+  Write(store_->UpdateRunSetup(run.record.id, run.record.setup_text, run.record.setup_hash));
+  Write(store_->AddEvent(run.record.id, "parameter_change", detail));
+  // Durable before the reply says so, and before the next generation is bred with it.
+  if (Status s = CommitBatch(); !s.ok()) return s;
+  spdlog::info("run {} '{}': parameters changed {}", run.record.id, run.record.name, detail);
+  return Status::Ok();
 }
 
 Master::LiveRun* Master::FindRun(const std::string& key) {

@@ -174,6 +174,8 @@ class Master {
   Status CompleteGeneration(LiveRun& run);
   Status StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next);
   Status SetRunState(LiveRun& run, const std::string& state, const std::string& reason);
+  // `evo-ctl set`: evolution parameters of an unfinished run, from its next generation on.
+  Status ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments);
   LiveRun* FindRun(const std::string& name_or_number);
   Status TouchWorker(const Peer& peer, bool attached);
 

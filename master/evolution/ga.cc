@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "common/seeds.h"
+#include "common/setup_loader.h"
 #include "master/evolution/rng.h"
 
 namespace simloid::evo {
@@ -178,6 +179,39 @@ StopReason StopAfter(const Evolution& evolution, uint64_t generation, double bes
     return StopReason::kTargetFitness;
   if (generation + 1 >= evolution.max_generations()) return StopReason::kMaxGenerations;
   return StopReason::kNone;
+}
+
+const std::vector<std::string>& ChangeableDuringRun() {
+  static const std::vector<std::string> fields = {
+      "evolution.selection",
+      "evolution.max_generations",
+      "evolution.padding",
+      "evolution.individual_mutation_probability",
+      "evolution.gene_mutation_probability",
+      "evolution.gene_mutation_sigma",
+      "evolution.has_target_fitness",
+      "evolution.target_fitness",
+  };
+  return fields;
+}
+
+Result<Setup> ChangeDuringRun(const Setup& current, std::span<const std::string> assignments) {
+  if (assignments.empty()) return MakeError("expected at least one field.path=value");
+  const std::vector<std::string>& allowed = ChangeableDuringRun();
+  Setup changed = current;
+  for (const std::string& a : assignments) {
+    const std::string path = a.substr(0, a.find('='));
+    if (std::find(allowed.begin(), allowed.end(), path) == allowed.end()) {
+      std::string list;
+      for (const std::string& f : allowed) list += (list.empty() ? "" : ", ") + f;
+      return MakeError("'" + a + "': " + path +
+                       " cannot change during a run (start a new run from this one's best "
+                       "instead); changeable: " + list);
+    }
+    if (Status s = ApplyOverride(changed, a); !s.ok()) return s.error();
+  }
+  if (Status s = ValidateSetup(changed, "changed setup"); !s.ok()) return s.error();
+  return changed;
 }
 
 }  // namespace simloid::evo

@@ -91,6 +91,18 @@ const char* StopReasonName(StopReason reason);
 // Whether the run ends once generation `generation` (0-based) is complete with this best.
 StopReason StopAfter(const Evolution& evolution, uint64_t generation, double best);
 
+// The setup fields a running evolution may change (thesis §3.4.4: the evolution module "is even
+// configurable while during a running evolution"): the breeding and stopping parameters, which
+// act from the next generation on. Not the population (it sizes a generation), the init (used
+// once), randomize_episodes (it decides the episode seeds) or anything outside `evolution`: a
+// changed episode would make one run's fitness values incomparable.
+const std::vector<std::string>& ChangeableDuringRun();
+
+// Applies "field.path=value" assignments to a copy of a running run's setup `current`; an
+// Error, leaving nothing changed, when a field may not change during a run, is unknown, or makes
+// the setup invalid.
+Result<Setup> ChangeDuringRun(const Setup& current, std::span<const std::string> assignments);
+
 // Rejects layouts the GA cannot work with (min > max, NaN bounds).
 Status ValidateLayout(std::span<const Gene> layout);
 

@@ -485,6 +485,14 @@ Status Store::UpdateRun(const RunRecord& r) {
   return Status::Ok();
 }
 
+Status Store::UpdateRunSetup(int64_t run, const std::string& setup_text,
+                             const std::string& setup_hash) {
+  SIMLOID_PREPARE(q, "UPDATE runs SET setup_text=?, setup_hash=? WHERE id=?");
+  q.Text(setup_text).Text(setup_hash).Int(run);
+  if (q.Step() != SQLITE_DONE) return SqlError("update run setup");
+  return Status::Ok();
+}
+
 Status Store::PutGeneration(int64_t run, const GenerationRecord& g) {
   SIMLOID_PREPARE(q, "INSERT OR REPLACE INTO generations(run_id, generation, state, best, mean, "
                      "min, best_index, evaluations, started_at, finished_at) "

@@ -119,6 +119,8 @@ class Store {
   Result<int64_t> AddRun(const RunRecord& run);
   // Writes every mutable column of runs (state, generation, counters, aggregates...).
   Status UpdateRun(const RunRecord& run);
+  // A run's setup after a parameter change (the fields of evo::ChangeableDuringRun()).
+  Status UpdateRunSetup(int64_t run, const std::string& setup_text, const std::string& setup_hash);
   Status PutGeneration(int64_t run, const GenerationRecord& generation);  // insert or replace
   Status InsertIndividual(int64_t run, uint64_t generation, const IndividualRecord& ind);
   // Writes the outcome columns (status, fitness, attempts, worker, timings...).

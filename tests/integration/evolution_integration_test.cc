@@ -348,6 +348,65 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   EXPECT_EQ(bad.code, 2);
 }
 
+// evo-ctl set (thesis §3.4.4: parameters "configurable while during a running evolution"): a
+// refused change leaves the stored setup as it was; an accepted one is durable, logged as an
+// event, and still holds after a kill -9 and restart: the lowered generation limit ends the run.
+TEST_F(EvolutionIT, ParametersChangeDuringARunAndSurviveARestart) {
+  const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
+  auto master = StartMaster(bind, true);
+  // 100 ms episodes: the change lands in generation 0 (12 episodes), long before generation 2.
+  auto worker = StartWorker("w", 100);
+  WaitForEvaluations(1);
+  auto setup_text = [&] {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    return store.ok() ? (*store)->FindRun("rastrigin-it")->setup_text : std::string();
+  };
+  const std::string before = setup_text();
+  ASSERT_FALSE(before.empty());
+  auto refused = RunCommand({kCtl, "--db", db_, "set", "rastrigin-it", "task.type=sphere"},
+                            (dir_ / "refused").string());
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("task.type cannot change during a run"), std::string::npos)
+      << refused.err;
+  auto invalid = RunCommand({kCtl, "--db", db_, "set", "rastrigin-it", "evolution.selection=13"},
+                            (dir_ / "invalid").string());
+  EXPECT_EQ(invalid.code, 2);
+  EXPECT_NE(invalid.err.find("selection"), std::string::npos) << invalid.err;
+  EXPECT_EQ(setup_text(), before);
+
+  auto set = RunCommand({kCtl, "--master", endpoint_, "set", "rastrigin-it",
+                         "evolution.max_generations=3", "evolution.gene_mutation_sigma=0.1"},
+                        (dir_ / "set").string());
+  ASSERT_EQ(set.code, 0) << set.err;
+  EXPECT_NE(setup_text().find("max_generations: 3\n"), std::string::npos) << setup_text();
+  EXPECT_NE(setup_text().find("gene_mutation_sigma: 0.1\n"), std::string::npos);
+
+  master->Signal(SIGKILL);
+  ASSERT_TRUE(master->Wait(5s).has_value());
+  auto again = StartMaster(bind, false);
+  auto code = again->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "restarted master did not finish";
+  EXPECT_EQ(*code, 0) << again->Stderr();
+  EXPECT_NE(again->Stderr().find("resuming"), std::string::npos) << "killed after the run ended";
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  auto run = (*store)->FindRun("rastrigin-it");
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(run->state, "finished");
+  EXPECT_EQ(run->stop_reason, "max_generations");
+  EXPECT_EQ(run->generation, 2u);  // generations 0, 1, 2 instead of the setup's 8
+  auto events = (*store)->Events(run->id);
+  ASSERT_TRUE(events.ok());
+  int changes = 0;
+  for (const auto& e : *events) {
+    if (e.kind != "parameter_change") continue;
+    ++changes;
+    EXPECT_NE(e.detail.find("evolution.max_generations=3 evolution.gene_mutation_sigma=0.1"),
+              std::string::npos) << e.detail;
+  }
+  EXPECT_EQ(changes, 1);
+}
+
 // SIGTERM: the master commits and exits 0; started again with a second setup it resumes the
 // first run and serves both (fair share), and the first ends as if never interrupted.
 TEST_F(EvolutionIT, GracefulStopThenTwoRunsShareTheWorkers) {

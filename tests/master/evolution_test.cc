@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/setup_loader.h"
 #include "master/evolution/rng.h"
 
 namespace simloid::evo {
@@ -318,6 +319,51 @@ TEST(EpisodeSeedTest, SameEveryGenerationUnlessRandomized) {
   EXPECT_EQ(EpisodeSeed(s, 0), EpisodeSeed(s, 17));
   s.mutable_evolution()->set_randomize_episodes(true);
   EXPECT_NE(EpisodeSeed(s, 0), EpisodeSeed(s, 17));
+}
+
+TEST(ChangeDuringRunTest, BreedingParametersChangeAndNothingElse) {
+  simloid::Setup current = DefaultSetup();
+  auto changed = ChangeDuringRun(current, std::vector<std::string>{
+                                              "evolution.gene_mutation_sigma=0.02",
+                                              "evolution.padding=COPY",
+                                              "evolution.max_generations=7"});
+  ASSERT_TRUE(changed.ok()) << changed.error().message;
+  EXPECT_EQ(changed->evolution().gene_mutation_sigma(), 0.02);
+  EXPECT_EQ(changed->evolution().padding(), Evolution::COPY);
+  EXPECT_EQ(changed->evolution().max_generations(), 7u);
+  // Everything else, the input included, as it was.
+  simloid::Setup expected = current;
+  *expected.mutable_evolution() = changed->evolution();
+  EXPECT_EQ(SetupToText(*changed), SetupToText(expected));
+  EXPECT_EQ(SetupToText(current), SetupToText(DefaultSetup()));
+}
+
+TEST(ChangeDuringRunTest, RefusesFieldsThatWouldChangeTheEpisodesOrTheGenerationSize) {
+  for (const char* a : {"task.episode_seconds=3", "evolution.population=99", "seed=4",
+                        "evolution.randomize_episodes=true", "evolution.init.sigma=1"}) {
+    auto changed = ChangeDuringRun(DefaultSetup(), std::vector<std::string>{a});
+    ASSERT_FALSE(changed.ok()) << a;
+    EXPECT_NE(changed.error().message.find("cannot change during a run"), std::string::npos)
+        << changed.error().message;
+    EXPECT_NE(changed.error().message.find("evolution.gene_mutation_sigma"), std::string::npos)
+        << "lists what may change: " << changed.error().message;
+  }
+}
+
+TEST(ChangeDuringRunTest, RefusesInvalidValuesAndEmptyChanges) {
+  const simloid::Setup current = DefaultSetup();
+  auto too_many = ChangeDuringRun(
+      current, std::vector<std::string>{"evolution.selection=" +
+                                        std::to_string(current.evolution().population() + 1)});
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_NE(too_many.error().message.find("selection"), std::string::npos) << too_many.error().message;
+  auto out_of_range =
+      ChangeDuringRun(current, std::vector<std::string>{"evolution.gene_mutation_probability=2"});
+  EXPECT_FALSE(out_of_range.ok());
+  auto not_a_number =
+      ChangeDuringRun(current, std::vector<std::string>{"evolution.gene_mutation_sigma=wide"});
+  EXPECT_FALSE(not_a_number.ok());
+  EXPECT_FALSE(ChangeDuringRun(current, std::vector<std::string>{}).ok());
 }
 
 }  // namespace
