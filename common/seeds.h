@@ -23,4 +23,12 @@ inline constexpr uint64_t kSeedPurposeInit = 1;       // initial population
 inline constexpr uint64_t kSeedPurposeBreed = 2;      // selection, crossover, mutation
 inline constexpr uint64_t kSeedPurposeEpisode = 3;    // episode seed handed to the worker
 
+// The episode seed of every individual of `generation`. The index is deliberately not part of
+// it: all individuals of a generation meet the same episode, so truncation selection compares
+// like with like. Without randomized episodes every generation uses generation 0's seed, so a
+// survivor's stored fitness stays valid, and `evo-worker eval` replays any of its genomes.
+constexpr uint64_t EpisodeSeed(uint64_t run_seed, bool randomize_episodes, uint64_t generation) {
+  return DeriveSeed(run_seed, randomize_episodes ? generation : 0, 0, kSeedPurposeEpisode);
+}
+
 }  // namespace simloid

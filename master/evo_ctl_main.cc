@@ -165,10 +165,11 @@ int Best(const Options& o) {
     const json::Value* v = doc->find(key);
     return v && v->is_number() ? static_cast<unsigned long long>(v->as_number()) : 0ULL;
   };
-  char summary[256];
-  std::snprintf(summary, sizeof summary, "run %llu '%s' generation %llu index %llu fitness %.17g",
+  char summary[512];
+  std::snprintf(summary, sizeof summary,
+                "run %llu '%s' generation %llu index %llu fitness %.17g episode seed %s",
                 count("run_id"), text("run").c_str(), count("generation"), count("index"),
-                fitness->as_number());
+                fitness->as_number(), text("episode_seed").c_str());
   if (!o.out.empty()) {
     if (simloid::Status s = WriteGenomeFile(o.out, genome, summary); !s.ok())
       return Fail(s.error().message);

@@ -145,6 +145,8 @@ Result<json::Value> BestDocument(store::Store& store, const std::string& run_key
   v.set("genome", std::move(genome));
   v.set("generation", b.generation);
   v.set("index", static_cast<uint64_t>(b.index));
+  // A string: JSON numbers are doubles and would lose the low bits of a 64-bit seed.
+  v.set("episode_seed", std::to_string(b.episode_seed));
   return v;
 }
 

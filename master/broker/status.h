@@ -43,7 +43,8 @@ json::Value StatusDocument(const std::vector<RunStatus>& runs,
 inline constexpr double kAttachedWindowSeconds = 15;
 Result<json::Value> StatusFromStore(store::Store& store);
 
-// `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index"}; an
+// `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index",
+// "episode_seed" (decimal string)}; an
 // Error when the run is unknown or has no completed generation yet. Genes survive the JSON
 // round trip bit for bit (17 significant digits).
 Result<json::Value> BestDocument(store::Store& store, const std::string& run_key);

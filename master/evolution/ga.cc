@@ -141,8 +141,7 @@ std::vector<Individual> NextGeneration(const Evolution& evolution,
 }
 
 uint64_t EpisodeSeed(const Setup& setup, uint64_t generation) {
-  const uint64_t g = setup.evolution().randomize_episodes() ? generation : 0;
-  return DeriveSeed(setup.seed(), g, 0, kSeedPurposeEpisode);
+  return simloid::EpisodeSeed(setup.seed(), setup.evolution().randomize_episodes(), generation);
 }
 
 GenerationStats Summarize(std::span<const double> fitness) {

@@ -71,10 +71,7 @@ std::vector<Individual> NextGeneration(const Evolution& evolution,
                                        std::span<const std::vector<double>> genomes,
                                        std::span<const double> fitness);
 
-// The episode seed of every individual of `generation`. The index is deliberately not part of
-// it: all individuals of a generation meet the same episode, so truncation selection compares
-// like with like, and without randomized episodes the seed is the same in every generation, so a
-// survivor's stored fitness stays valid although its index changes.
+// simloid::EpisodeSeed (common/seeds.h) for this setup's seed and randomize_episodes.
 uint64_t EpisodeSeed(const Setup& setup, uint64_t generation);
 
 struct GenerationStats {

@@ -694,7 +694,8 @@ Result<std::vector<GenerationRecord>> Store::Generations(int64_t run) {
 }
 
 Result<std::optional<BestRecord>> Store::Best(int64_t run) {
-  SIMLOID_PREPARE(q, "SELECT g.generation, g.best_index, g.best, i.genome FROM generations g "
+  SIMLOID_PREPARE(q, "SELECT g.generation, g.best_index, g.best, i.genome, i.episode_seed "
+                     "FROM generations g "
                      "JOIN individuals i ON i.run_id = g.run_id AND i.generation = g.generation "
                      "AND i.idx = g.best_index WHERE g.run_id=? AND g.state='done' AND "
                      "g.best IS NOT NULL ORDER BY g.best DESC, g.generation ASC LIMIT 1");
@@ -706,6 +707,7 @@ Result<std::optional<BestRecord>> Store::Best(int64_t run) {
     b.index = static_cast<uint32_t>(q.ColInt(1));
     b.fitness = q.ColReal(2);
     b.genome = q.ColGenome(3);
+    b.episode_seed = AsUint(q.ColInt(4));
     return std::optional<BestRecord>(std::move(b));
   }
   if (rc != SQLITE_DONE) return SqlError("read best");

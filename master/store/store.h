@@ -94,6 +94,7 @@ struct BestRecord {
   uint32_t index = 0;
   double fitness = 0;
   std::vector<double> genome;
+  uint64_t episode_seed = 0;  // what `evo-worker eval --episode-seed` needs to replay it
 };
 
 class Store {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "common/json.h"
+#include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
 
@@ -92,17 +93,29 @@ json::Value EvalInOtherProcess(const std::string& args) {
   return *parsed;
 }
 
+// QuickStep, whose constraint order follows the episode seed: eval's default seed must be the one
+// a run's episodes get (generation 0's), and --episode-seed must reach the physics.
 TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
-  const std::string args = std::string("--setup ") + SIMLOID_SOURCE_DIR +
-                           "/deploy/setups/stand.pbtxt --set task.episode_seconds=2";
+  const std::vector<std::string> overrides = {"task.episode_seconds=2", "task.type=forward",
+                                              "simulation.solver=QUICKSTEP",
+                                              "simulation.solver_iterations=40"};
+  std::string args = std::string("--setup ") + SIMLOID_SOURCE_DIR + "/deploy/setups/stand.pbtxt";
+  for (const std::string& o : overrides) args += " --set " + o;
   json::Value a = EvalInOtherProcess(args), b = EvalInOtherProcess(args);
   // JSON numbers are written shortest-round-trip, so equal text means equal bits.
   EXPECT_EQ(Bits(a.find("fitness")->as_number()), Bits(b.find("fitness")->as_number()));
   EXPECT_EQ(a.find("steps")->as_number(), b.find("steps")->as_number());
-  simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=2"});
-  auto here = RunEpisode(setup, {}, setup.seed());
+  simloid::Setup setup = Load("stand.pbtxt", overrides);
+  const uint64_t run_seed = EpisodeSeed(setup.seed(), false, 0);
+  ASSERT_EQ(a.find("episode_seed")->as_string(), std::to_string(run_seed));
+  auto here = RunEpisode(setup, {}, run_seed);
   ASSERT_TRUE(here.ok());
   EXPECT_EQ(Bits(here->fitness), Bits(a.find("fitness")->as_number()));
+
+  json::Value seeded = EvalInOtherProcess(args + " --episode-seed 7");
+  auto here7 = RunEpisode(setup, {}, 7);
+  ASSERT_TRUE(here7.ok());
+  EXPECT_EQ(Bits(here7->fitness), Bits(seeded.find("fitness")->as_number()));
 }
 
 // The README's gait command: the shipped Sine N2 genome walks at least 1 m in 10 s without
@@ -120,7 +133,7 @@ TEST(EpisodeTest, ShippedGaitWalksOneMetreInTenSeconds) {
   simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10"});
   auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine", genome_path);
   ASSERT_TRUE(genome.ok()) << genome.error().message;
-  auto here = RunEpisode(setup, *genome, setup.seed());
+  auto here = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
   ASSERT_TRUE(here.ok()) << here.error().message;
   EXPECT_EQ(Bits(here->fitness), Bits(r.find("fitness")->as_number()));
 }

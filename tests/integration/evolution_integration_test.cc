@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <zmq.hpp>
 
+#include "common/json.h"
 #include "master/store/store.h"
 #include "proto/protocol.pb.h"
 #include "tests/integration/process.h"
@@ -661,9 +662,10 @@ TEST_F(EvolutionIT, RefusesAForeignFileAndLeavesItUntouched) {
 
 // One short run with the physics (ODE) episode, twice: same result over the network.
 TEST_F(EvolutionIT, ShortPhysicsRunIsRepeatable) {
+  // QuickStep: its constraint order follows the episode seed, so the replay below needs it.
   const char* setup = R"(name: "physics-it"
 seed: 5
-simulation { step_seconds: 0.02 }
+simulation { step_seconds: 0.02 solver: QUICKSTEP solver_iterations: 40 }
 controller { type: "sine" sine { harmonics: 1 symmetric: true } }
 task { type: "forward" episode_seconds: 1 init_seconds: 0.2 }
 evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN sigma: 0.1 } }
@@ -686,6 +688,21 @@ evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN 
     best[k] = out.out;
   }
   EXPECT_EQ(best[0], best[1]);
+  // The best replays in `evo-worker eval` with the fitness the run stored, to the bit.
+  const std::string db = (dir_ / "physics0.db").string();
+  const std::string genome = (dir_ / "best.genome").string();
+  auto written = RunCommand({kCtl, "--db", db, "best", "physics-it", "--out", genome},
+                            (dir_ / "best_out").string());
+  ASSERT_EQ(written.code, 0) << written.err;
+  auto stored = json::Parse(best[0]);
+  ASSERT_TRUE(stored.ok()) << best[0];
+  auto replay = RunCommand({kWorker, "eval", "--setup", WriteSetup(dir_, setup), "--genome", genome,
+                            "--episode-seed", stored->find("episode_seed")->as_string(), "--json"},
+                           (dir_ / "replay").string());
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  auto replayed = json::Parse(replay.out);
+  ASSERT_TRUE(replayed.ok()) << replay.out;
+  EXPECT_EQ(json::Dump(*replayed->find("fitness")), json::Dump(*stored->find("fitness")));
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "common/json.h"
+#include "common/seeds.h"
 #include "common/setup_cli.h"
 #include "simloid/build_info.h"
 #include "worker/cli/command.h"
@@ -17,6 +19,7 @@ struct EvalOptions {
   SetupCli setup;
   std::string genome_path;
   std::string trace_path;
+  std::optional<uint64_t> episode_seed;
   bool json = false;
 };
 
@@ -46,7 +49,11 @@ int RunEval(const EvalOptions& o) {
     }
     options.trace = &trace;
   }
-  auto result = RunEpisode(*setup, *genome, setup->seed(), options);
+  // By default the episode every generation of a run without randomized episodes meets, so the
+  // fitness `evo-ctl best` reports is replayed bit for bit.
+  const uint64_t episode_seed =
+      o.episode_seed.value_or(EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
+  auto result = RunEpisode(*setup, *genome, episode_seed, options);
   if (!result) {
     std::fprintf(stderr, "error: %s\n", result.error().message.c_str());
     return 2;
@@ -64,10 +71,12 @@ int RunEval(const EvalOptions& o) {
     v.set("steps_per_second", steps_per_second);
     v.set("real_time_factor", real_time_factor);
     v.set("setup", setup->name());
+    v.set("episode_seed", std::to_string(episode_seed));  // a string: 64 bits do not fit a double
     v.set("build_id", build::kBuildId);
     std::cout << json::Dump(v) << "\n";
   } else {
     std::printf("setup          %s\n", setup->name().c_str());
+    std::printf("episode seed   %llu\n", static_cast<unsigned long long>(episode_seed));
     std::printf("fitness        %.17g\n", result->fitness);
     std::printf("sim seconds    %.3f\n", result->sim_seconds);
     std::printf("steps          %llu\n", static_cast<unsigned long long>(result->steps));
@@ -86,6 +95,8 @@ const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action
   CLI::App* cmd = app.add_subcommand("eval", "run one episode here and print its result");
   AddSetupOptions(*cmd, opts->setup);
   cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
+  cmd->add_option("--episode-seed", opts->episode_seed,
+                  "episode seed (default: generation 0's, as evo-ctl best reports it)");
   cmd->add_option("--trace", opts->trace_path, "write one CSV row per physics step to this file");
   cmd->add_flag("--json", opts->json, "print the result as JSON");
   cmd->callback([opts, &action] { action = [opts] { return RunEval(*opts); }; });
