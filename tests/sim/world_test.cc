@@ -312,6 +312,25 @@ TEST(Floor, RoughFloorIsSeeded) {
   EXPECT_LT((a->hip_position() - start).norm(), 0.02);
 }
 
+TEST(Floor, RoughSeedZeroFollowsTheEpisodeSeed) {
+  const simloid::Setup s = With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=0"});
+  auto a = Make(s, kBioloid, 11), b = Make(s, kBioloid, 11), c = Make(s, kBioloid, 12);
+  ASSERT_TRUE(a && b && c);
+  ASSERT_EQ(a->floor_boxes().size(), s.simulation().floor().rough_obstacles());
+  bool all_same = true, any_diff = false;
+  for (size_t i = 0; i < a->floor_boxes().size(); ++i) {
+    all_same = all_same && a->floor_boxes()[i].center == b->floor_boxes()[i].center;
+    any_diff = any_diff || a->floor_boxes()[i].center != c->floor_boxes()[i].center;
+  }
+  EXPECT_TRUE(all_same);
+  EXPECT_TRUE(any_diff);
+  // A fixed rough_seed ignores the episode seed.
+  const simloid::Setup fixed = With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=5"});
+  auto d = Make(fixed, kBioloid, 11), e = Make(fixed, kBioloid, 12);
+  ASSERT_TRUE(d && e);
+  EXPECT_EQ(d->floor_boxes()[0].center, e->floor_boxes()[0].center);
+}
+
 TEST(Floor, BoxFrictionModelStands) {
   auto w = Make(With({"simulation.floor.friction_model=BOX", "simulation.floor.mu=5"}), kBioloid);
   ASSERT_TRUE(w);

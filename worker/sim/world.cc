@@ -102,6 +102,7 @@ struct World::Impl {
   Setup setup;
   double dt = 0.01;
   bool quickstep = false;
+  uint64_t episode_seed = 0;
   double gravity = 9.81;
   double kp = 0, ki = 0, kd = 0, vmax = 0, friction = 0, half_backlash = 0, stall = 0;
 
@@ -269,7 +270,8 @@ void World::Impl::BuildFloor() {
   dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
   env_geoms.push_back(plane);
   if (f.type() == Floor::ROUGH) {
-    SeededStream rng(f.rough_seed());
+    // rough_seed 0: the episode's own floor, so randomized episodes meet a new one each generation.
+    SeededStream rng(f.rough_seed() != 0 ? f.rough_seed() : MixSeed(episode_seed ^ 0x466c6f6f72ULL));
     const double extent = f.rough_extent_m();
     for (uint32_t i = 0; i < f.rough_obstacles(); ++i) {
       FloorBox box;
@@ -479,6 +481,7 @@ Result<std::unique_ptr<World>> World::Create(const Setup& setup,
   Impl& im = *w->impl_;
   im.model = std::move(model);
   im.setup = setup;
+  im.episode_seed = episode_seed;
   const Simulation& sim = setup.simulation();
   im.dt = sim.step_seconds();
   if (!(im.dt > 0)) return MakeError("simulation.step_seconds: must be > 0");
