@@ -6,13 +6,14 @@
 #include <gtest/gtest.h>
 
 #include "common/seeds.h"
+#include "tests/scratch_dir.h"
 
 namespace simloid {
 namespace {
 
 TEST(GenomeFileTest, RoundTripsBitForBit) {
   std::vector<double> g = {0.1, -3.141592653589793, 1e-300, 2.0 / 3.0, 0, -0.0, 12345.6789};
-  auto path = (std::filesystem::temp_directory_path() / "simloid_genome_test.genome").string();
+  auto path = testing_support::ScratchPath("round_trip.genome");
   ASSERT_TRUE(WriteGenomeFile(path, g, "test genome\nsecond line").ok());
   auto back = ReadGenomeFile(path);
   ASSERT_TRUE(back.ok()) << back.error().message;

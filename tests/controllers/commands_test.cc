@@ -13,6 +13,7 @@
 #include "common/json.h"
 #include "common/setup_loader.h"
 #include "worker/sim/robot_model.h"
+#include "tests/scratch_dir.h"
 
 namespace simloid {
 namespace {
@@ -26,7 +27,7 @@ struct Output {
 };
 
 Output RunWorker(const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "/evo_worker_stderr.txt";
+  const std::string err_path = testing_support::ScratchPath("evo_worker_stderr.txt");
   const std::string command = std::string(EVO_WORKER) + " " + args + " 2>" + err_path;
   Output o;
   FILE* pipe = popen(command.c_str(), "r");
@@ -43,7 +44,7 @@ Output RunWorker(const std::string& args) {
 }
 
 std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = testing_support::ScratchPath(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -191,7 +192,7 @@ std::string SineGenome() {
 // (clipped to the joint stops, which the export applies too), within one AX-12 step.
 void ExpectExportPlaysBack(bool period) {
   const std::string genome = SineGenome();
-  const std::string out = ::testing::TempDir() + (period ? "/loop.kf" : "/walk.kf");
+  const std::string out = testing_support::ScratchPath(period ? "loop.kf" : "walk.kf");
   Output e = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --genome " + genome +
                  " --hz 10 --seconds 4 --out " + out + (period ? " --period" : ""));
   ASSERT_EQ(e.exit_code, 0) << e.err;
@@ -236,7 +237,7 @@ TEST(ExportKeyframesCommand, RecordingPlaysBackInTheKeyframeController) {
 TEST(ExportKeyframesCommand, OnePeriodLoopPlaysBack) { ExpectExportPlaysBack(true); }
 
 TEST(ExportKeyframesCommand, WritesMtn) {
-  const std::string out = ::testing::TempDir() + "/walk.mtn";
+  const std::string out = testing_support::ScratchPath("walk.mtn");
   Output e = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --genome " +
                  SineGenome() + " --hz 10 --period --format mtn --out " + out);
   ASSERT_EQ(e.exit_code, 0) << e.err;

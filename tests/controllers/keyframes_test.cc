@@ -9,6 +9,7 @@
 #include "tests/controllers/bioloid_servos.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/keyframes.h"
+#include "tests/scratch_dir.h"
 
 namespace simloid {
 namespace {
@@ -146,7 +147,7 @@ TEST(Keyframes, UnknownServoNamesTheServosLine) {
 }
 
 TEST(Keyframes, ControllerLoadsTheSetupsFile) {
-  const std::string path = ::testing::TempDir() + "/walk.kf";
+  const std::string path = testing_support::ScratchPath("walk.kf");
   {
     std::ofstream out(path);
     out << kWalk;
