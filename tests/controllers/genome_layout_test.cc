@@ -8,26 +8,14 @@
 #include "tests/controllers/bioloid_servos.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/servo_groups.h"
+#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {
+using testing::NeuralSetup;
+using testing::SineSetup;
 
 using testing::BioloidServos;
-
-Setup SineSetup(uint32_t harmonics, bool symmetric) {
-  simloid::Setup s = DefaultSetup();
-  s.mutable_controller()->set_type("sine");
-  s.mutable_controller()->mutable_sine()->set_harmonics(harmonics);
-  s.mutable_controller()->mutable_sine()->set_symmetric(symmetric);
-  return s;
-}
-
-Setup NeuralSetup(bool symmetric) {
-  simloid::Setup s = DefaultSetup();
-  s.mutable_controller()->set_type("neural_oscillator");
-  s.mutable_controller()->mutable_neural()->set_symmetric(symmetric);
-  return s;
-}
 
 TEST(GenomeLayout, SineSizesForEveryHarmonicCount) {
   for (uint32_t n = 0; n <= 5; ++n) {

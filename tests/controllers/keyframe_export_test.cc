@@ -13,20 +13,14 @@
 #include "worker/controllers/keyframe_controller.h"
 #include "worker/controllers/keyframe_export.h"
 #include "worker/controllers/sine_controller.h"
+#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {
+using testing::SineSetup;
 
 using testing::BioloidServos;
 using testing::ServoIndex;
-
-Setup SineSetup(uint32_t harmonics) {
-  simloid::Setup s = DefaultSetup();
-  s.mutable_controller()->set_type("sine");
-  s.mutable_controller()->mutable_sine()->set_harmonics(harmonics);
-  s.mutable_controller()->mutable_sine()->set_symmetric(true);
-  return s;
-}
 
 // A genome of moderate amplitudes (0.6 rad) so no target leaves the AX-12's +-150 degrees.
 std::vector<double> Genome(size_t n, uint32_t seed, double frequency_gene) {

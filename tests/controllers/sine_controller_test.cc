@@ -10,21 +10,15 @@
 #include "tests/controllers/bioloid_servos.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/sine_controller.h"
+#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {
+using testing::SineSetup;
 
 using testing::BioloidServos;
 using testing::ServoIndex;
 constexpr double kPi = std::numbers::pi;
-
-Setup SineSetup(uint32_t harmonics, bool symmetric) {
-  simloid::Setup s = DefaultSetup();
-  s.mutable_controller()->set_type("sine");
-  s.mutable_controller()->mutable_sine()->set_harmonics(harmonics);
-  s.mutable_controller()->mutable_sine()->set_symmetric(symmetric);
-  return s;
-}
 
 std::vector<double> RandomGenome(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);

@@ -43,6 +43,17 @@ Setup With(std::initializer_list<const char*> overrides) {
   return s;
 }
 
+// The zero pose commanded for 300 steps: no blow-up, the hip stays within 2 cm of its start.
+void ExpectHoldsTheZeroPose(World* w) {
+  ASSERT_TRUE(w);
+  std::vector<double> zeros(w->num_servos(), 0.0);
+  w->SetTargets(zeros);
+  const Eigen::Vector3d start = w->hip_position();
+  for (int i = 0; i < 300; ++i) w->Step();
+  EXPECT_FALSE(w->Unstable());
+  EXPECT_LT((w->hip_position() - start).norm(), 0.02);
+}
+
 TEST(BioloidWorld, BuildsTwentyWeldedBodiesOnTheFloor) {
   auto w = Make(DefaultSetup(), kBioloid);
   ASSERT_TRUE(w);
@@ -114,13 +125,7 @@ TEST(BioloidWorld, HoldsTheZeroPoseFor25Seconds) {
 
 TEST(BioloidWorld, UnweldedModelStandsToo) {
   auto w = Make(With({"robot.weld_fixed_links=false"}), kBioloid);
-  ASSERT_TRUE(w);
-  std::vector<double> zeros(w->num_servos(), 0.0);
-  w->SetTargets(zeros);
-  const Eigen::Vector3d start = w->hip_position();
-  for (int i = 0; i < 300; ++i) w->Step();
-  EXPECT_FALSE(w->Unstable());
-  EXPECT_LT((w->hip_position() - start).norm(), 0.02);
+  ExpectHoldsTheZeroPose(w.get());
 }
 
 // --- the AX-12 servo model on a rig --------------------------------------------------------
@@ -333,13 +338,7 @@ TEST(Floor, RoughSeedZeroFollowsTheEpisodeSeed) {
 
 TEST(Floor, BoxFrictionModelStands) {
   auto w = Make(With({"simulation.floor.friction_model=BOX", "simulation.floor.mu=5"}), kBioloid);
-  ASSERT_TRUE(w);
-  std::vector<double> zeros(w->num_servos(), 0.0);
-  w->SetTargets(zeros);
-  const Eigen::Vector3d start = w->hip_position();
-  for (int i = 0; i < 300; ++i) w->Step();
-  EXPECT_FALSE(w->Unstable());
-  EXPECT_LT((w->hip_position() - start).norm(), 0.02);
+  ExpectHoldsTheZeroPose(w.get());
 }
 
 // --- any URDF of boxes, cylinders and spheres ----------------------------------------------
