@@ -24,6 +24,9 @@ inline constexpr uint64_t kSeedPurposeBreed = 2;      // selection, crossover, m
 inline constexpr uint64_t kSeedPurposeEpisode = 3;    // episode seed handed to the worker
 inline constexpr uint64_t kSeedPurposeSample = 4;     // CMA-ES: an offspring's N(0, I) draw
 inline constexpr uint64_t kSeedPurposeRestart = 5;    // CMA-ES: a restart's mean and size
+// Rough floor obstacles (worker/sim) when rough_seed is 0: drawn from the episode seed, so each
+// episode seed meets its own floor.
+inline constexpr uint64_t kSeedPurposeRoughFloor = 6;
 
 // The episode seed of every individual of `generation`. The index is deliberately not part of
 // it: all individuals of a generation meet the same episode, so truncation selection compares

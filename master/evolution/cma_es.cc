@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/rng.h"
 #include "common/seeds.h"
-#include "master/evolution/rng.h"
 
 namespace simloid::evo {
 namespace {

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <numeric>
 
+#include "common/rng.h"
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "master/evolution/optimizer.h"
-#include "master/evolution/rng.h"
 
 namespace simloid::evo {
 namespace {

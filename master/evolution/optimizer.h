@@ -2,7 +2,7 @@
 // The ask–tell seam between the broker and an evolutionary algorithm (pycma's and Nevergrad's
 // ask/tell shape). An optimizer is pure: no I/O, no clocks; Ask(g) is a function of its state,
 // the run seed and g, and every random draw comes from a stream DeriveSeed(seed, g, index,
-// purpose) of master/evolution/rng.h, never from std:: distributions.
+// purpose) of common/rng.h, never from std:: distributions.
 //
 // The broker's cycle, per generation g (higher fitness is better, NaN = failed):
 //   Ask(g) -> genomes; SaveState() is stored with g in the transaction that inserts them;

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/rng.h"
 #include "common/setup_loader.h"
-#include "master/evolution/rng.h"
 
 namespace simloid::evo {
 namespace {

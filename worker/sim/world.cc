@@ -11,6 +11,7 @@
 
 #include <ode/ode.h>
 
+#include "common/rng.h"
 #include "common/seeds.h"
 #include "worker/robot/ax12.h"
 
@@ -58,21 +59,6 @@ void RotationToOde(const Eigen::Matrix3d& m, dMatrix3 r) {
     r[i * 4 + 3] = 0;
   }
 }
-
-// SplitMix64 stream: the same obstacles for a rough_seed on every platform and library
-// (std:: distributions are implementation-defined).
-class SeededStream {
- public:
-  explicit SeededStream(uint64_t seed) : state_(seed) {}
-  double Uniform(double lo, double hi) {
-    state_ += 0x9e3779b97f4a7c15ULL;
-    const uint64_t bits = MixSeed(state_);
-    return lo + (hi - lo) * static_cast<double>(bits >> 11) * 0x1.0p-53;
-  }
-
- private:
-  uint64_t state_;
-};
 
 }  // namespace
 
@@ -274,7 +260,7 @@ void World::Impl::BuildFloor() {
   env_geoms.push_back(plane);
   if (f.type() == Floor::ROUGH) {
     // rough_seed 0: the episode's own floor, so randomized episodes meet a new one each generation.
-    SeededStream rng(f.rough_seed() != 0 ? f.rough_seed() : MixSeed(episode_seed ^ 0x466c6f6f72ULL));
+    Rng rng(f.rough_seed() != 0 ? f.rough_seed() : MixSeed(episode_seed ^ kSeedPurposeRoughFloor));
     const double extent = f.rough_extent_m();
     for (uint32_t i = 0; i < f.rough_obstacles(); ++i) {
       FloorBox box;

@@ -1,14 +1,14 @@
 #pragma once
-// A small portable generator for the GA. std::normal_distribution and friends are
-// implementation-defined, so a run would not repeat across standard libraries; these are
-// specified here bit for bit (xoshiro256** seeded by SplitMix64, 53-bit uniforms, Marsaglia's
+// The project's one random generator (the GA, the rough floor). std::normal_distribution and
+// friends are implementation-defined, so a run would not repeat across standard libraries;
+// these are specified here bit for bit (xoshiro256** seeded by SplitMix64, 53-bit uniforms, Marsaglia's
 // polar method, which needs only log and sqrt).
 #include <cmath>
 #include <cstdint>
 
 #include "common/seeds.h"
 
-namespace simloid::evo {
+namespace simloid {
 
 class Rng {
  public:
@@ -33,6 +33,8 @@ class Rng {
 
   // Uniform in [0, 1).
   double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+  // Uniform in [lo, hi).
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
 
   // Uniform integer in [0, n). REQUIRES: n > 0. Rejection keeps it unbiased.
   uint64_t Below(uint64_t n) {
@@ -62,4 +64,4 @@ class Rng {
   uint64_t s_[4];
 };
 
-}  // namespace simloid::evo
+}  // namespace simloid
