@@ -509,11 +509,17 @@ void PrintMessage(const pb::Message& m, int depth, std::string& out) {
   }
 }
 
+// FNV-1a 64 (Fowler/Noll/Vo). SetupHash runs it twice, from the standard offset basis and from
+// its halves swapped, for 128 bits.
+constexpr uint64_t kFnv1a64OffsetBasis = 0xcbf29ce484222325ULL;
+constexpr uint64_t kSecondOffsetBasis = 0x84222325cbf29ce4ULL;
+constexpr uint64_t kFnv1a64Prime = 0x100000001b3ULL;
+
 uint64_t Fnv1a64(const std::string& text, uint64_t basis) {
   uint64_t h = basis;
   for (unsigned char c : text) {
     h ^= c;
-    h *= 0x100000001b3ULL;
+    h *= kFnv1a64Prime;
   }
   return h;
 }
@@ -663,7 +669,7 @@ std::string SetupHash(const Setup& setup) {
   std::string text = SetupToText(setup);
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%016" PRIx64 "%016" PRIx64,
-                Fnv1a64(text, 0xcbf29ce484222325ULL), Fnv1a64(text, 0x84222325cbf29ce4ULL));
+                Fnv1a64(text, kFnv1a64OffsetBasis), Fnv1a64(text, kSecondOffsetBasis));
   return buf;
 }
 

@@ -40,7 +40,9 @@ Status ValidateSetup(const Setup& setup, const std::string& origin);
 // Fully resolved setup in text format, every field written (also the defaults).
 std::string SetupToText(const Setup& setup);
 
-// Hex SHA-256-like stable hash of the canonical text, identifying a setup across processes.
+// Stable 128-bit hash of the canonical text (32 hex digits: two FNV-1a 64 hashes with different
+// offset bases), identifying a setup across processes. Not cryptographic: it tells setups apart,
+// it does not authenticate them.
 std::string SetupHash(const Setup& setup);
 
 // Folder with the robot models: $SIMLOID_MODELS_DIR if set; else share/simloid-evo/models
