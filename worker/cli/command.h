@@ -3,6 +3,7 @@
 // export-keyframes) and a worker mode (--master). Each lives in its own file and registers
 // itself here, so adding a command touches no shared code.
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,12 @@ namespace simloid::cli {
 using CommandAdder = std::function<void(CLI::App& app, std::function<int()>& action)>;
 
 std::vector<CommandAdder>& CommandRegistry();
+
+// --genome FILE, the same option for every command that plays a genome.
+inline CLI::Option* AddGenomeOption(CLI::App& cmd, std::string& path) {
+  return cmd.add_option("--genome", path,
+                        "genome file (default: the controller's initial values)");
+}
 
 struct CommandRegistrar {
   explicit CommandRegistrar(CommandAdder adder) { CommandRegistry().push_back(std::move(adder)); }

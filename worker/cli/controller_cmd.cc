@@ -80,8 +80,7 @@ const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action
   CLI::App* cmd = app.add_subcommand(
       "controller", "print the controller's target angles (radians) over time, without physics");
   AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--genome", opts->genome_path,
-                  "genome file (default: the controller's initial values)");
+  AddGenomeOption(*cmd, opts->genome_path);
   cmd->add_option("--seconds", opts->seconds, "simulated seconds to print")->required();
   cmd->add_flag("--csv", opts->csv, "comma-separated, full precision");
   cmd->callback([opts, &action] { action = [opts] { return RunController(*opts); }; });

@@ -121,7 +121,7 @@ const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action
   auto opts = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "run one episode here and print its result");
   AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
+  AddGenomeOption(*cmd, opts->genome_path);
   cmd->add_option("--episode-seed", opts->episode_seed,
                   "episode seed (default: generation 0's, as evo-ctl best reports it)");
   cmd->add_option("--trace", opts->trace_path, "write one CSV row per physics step to this file");

@@ -107,8 +107,7 @@ const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action
   CLI::App* cmd = app.add_subcommand(
       "export-keyframes", "record the controller's targets as keyframes (or a RoboPlus .mtn file)");
   AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--genome", opts->genome_path,
-                  "genome file (default: the controller's initial values)");
+  AddGenomeOption(*cmd, opts->genome_path);
   cmd->add_option("--hz", opts->hz, "keyframes per second (default 10, §5.2)");
   cmd->add_flag("--period", opts->period, "export one full-step period as a loop");
   cmd->add_option("--seconds", opts->seconds,
