@@ -2,6 +2,7 @@
 // evo-workers over ZeroMQ (proto/PROTOCOL.md, master/store/SCHEMA.md).
 #include <signal.h>
 
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -18,10 +19,14 @@
 
 namespace {
 
-simloid::master::Master* g_master = nullptr;
+// Read by the signal handler: only a lock-free atomic may be touched there. The Master it
+// points to outlives every store (main returns only after setting it back to nullptr), and
+// RequestStop() itself only stores an atomic flag.
+std::atomic<simloid::master::Master*> g_master{nullptr};
+static_assert(std::atomic<simloid::master::Master*>::is_always_lock_free);
 
 void OnSignal(int) {
-  if (g_master) g_master->RequestStop();
+  if (simloid::master::Master* m = g_master.load()) m->RequestStop();
 }
 
 }  // namespace
@@ -111,7 +116,7 @@ int main(int argc, char** argv) {
   } else if ((*master)->AllDone()) {
     spdlog::info("no unfinished run in {}", options.db_path);
   }
-  g_master = master->get();
+  g_master.store(master->get());
   struct sigaction sa = {};
   sa.sa_handler = OnSignal;
   sigemptyset(&sa.sa_mask);
@@ -152,7 +157,7 @@ int main(int argc, char** argv) {
   }
 
   simloid::Status status = (*master)->Run();
-  g_master = nullptr;
+  g_master.store(nullptr);
   workers.Stop();
   if (web) web->Stop();
   std::fputs((*master)->Summary().c_str(), stdout);
