@@ -15,8 +15,10 @@ struct Error {
 };
 
 // A value or an Error. REQUIRES: ok() before value(), !ok() before error().
+// [[nodiscard]]: an error that nobody looks at is a bug; a caller that really has nothing to do
+// with one says so through IgnoreError() below, which names the reason at the call site.
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : data_(std::move(value)) {}  // NOLINT: implicit by design
   Result(Error error) : data_(std::move(error)) {}  // NOLINT
@@ -36,7 +38,7 @@ class Result {
 };
 
 // Result<void>.
-class Status {
+class [[nodiscard]] Status {
  public:
   Status() = default;
   Status(Error error) : error_(std::move(error)) {}  // NOLINT
@@ -50,5 +52,12 @@ class Status {
 };
 
 inline Error MakeError(std::string message) { return Error{std::move(message)}; }
+
+// The one deliberate sink for a Status nobody can act on (e.g. a ROLLBACK while already
+// failing, whose own error would hide the first). `why` documents the reason at the call site.
+inline void IgnoreError(const Status& status, const char* why) {
+  (void)status;
+  (void)why;
+}
 
 }  // namespace simloid

@@ -15,11 +15,11 @@
 #include "common/genome_file.h"
 #include "common/auth/keys.h"
 #include "common/json.h"
+#include "common/wire.h"
 #include "master/broker/status.h"
 #include "master/store/store.h"
 #include "master/web/commands.h"
 #include "simloid/build_info.h"
-#include "common/wire.h"
 
 namespace {
 

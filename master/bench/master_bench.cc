@@ -24,9 +24,9 @@
 #include <zmq.hpp>
 
 #include "common/setup_loader.h"
+#include "common/wire.h"
 #include "master/broker/master.h"
 #include "master/store/store.h"
-#include "common/wire.h"
 
 namespace {
 
@@ -117,7 +117,8 @@ int Capacity(const fs::path& dir, int clients, int threads, uint32_t credit, uin
     return 1;
   }
   const std::string endpoint = (*m)->endpoint();
-  std::thread master_thread([&] { (*m)->Run(); });
+  Status served;
+  std::thread master_thread([&] { served = (*m)->Run(); });
 
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> acks{0};
@@ -137,6 +138,10 @@ int Capacity(const fs::path& dir, int clients, int threads, uint32_t credit, uin
   for (auto& g : groups) g.join();
   (*m)->RequestStop();
   master_thread.join();
+  if (!served.ok()) {
+    std::fprintf(stderr, "master: %s\n", served.error().message.c_str());
+    return 1;
+  }
   const double rate = (e1 - e0) / dt;
   std::printf(
       "capacity: population %u selection %u, %d clients on %d threads, credit %u: "

@@ -10,9 +10,9 @@
 
 #include "common/genome_file.h"
 #include "common/setup_loader.h"
+#include "common/wire.h"
 #include "master/broker/status.h"
 #include "simloid/build_info.h"
-#include "common/wire.h"
 #include "worker/controllers/genome_layout.h"
 
 namespace simloid::master {
@@ -115,11 +115,10 @@ Status Master::Bind() {
   try {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, net::kTransportMaxMessageBytes);
-    // Per connection: an honest worker has at most kMaxSessionItems results and a heartbeat in
-    // flight, so 10,000 queued messages never drop one of its, while a flooding peer is held to
-    // bounded memory (ZeroMQ stops reading it). A handshake not finished in 5 s is dropped.
-    socket_.set(zmq::sockopt::rcvhwm, 10000);
-    socket_.set(zmq::sockopt::sndhwm, 10000);
+    // Per connection (net::kMasterQueueLimit says why). A handshake not finished in 5 s is
+    // dropped.
+    socket_.set(zmq::sockopt::rcvhwm, net::kMasterQueueLimit);
+    socket_.set(zmq::sockopt::sndhwm, net::kMasterQueueLimit);
     socket_.set(zmq::sockopt::handshake_ivl, 5000);
     socket_.bind(options_.bind);
     endpoint_ = net::ConnectableEndpoint(socket_.get(zmq::sockopt::last_endpoint));
@@ -136,7 +135,7 @@ Status Master::LoadRuns() {
   if (!runs.ok()) return runs.error();
   if (Status s = EnsureBatch(); !s.ok()) return s;
   for (const store::RunRecord& r : *runs) {
-    if (r.state != "running" && r.state != "paused") continue;
+    if (!r.live()) continue;
     if (Status s = LoadRun(r); !s.ok()) {
       // One unreadable run must not keep the others from resuming.
       spdlog::error("run {} '{}' cannot resume: {}", r.id, r.name, s.error().message);
@@ -145,7 +144,7 @@ Status Master::LoadRuns() {
     }
     Write(store_->AddEvent(r.id, "resume", "generation " + std::to_string(r.generation)));
     spdlog::info("run {} '{}': resuming at generation {} ({})", r.id, r.name, r.generation,
-                 r.state);
+                 store::StateName(r.state));
   }
   return CommitBatch();
 }
@@ -192,13 +191,12 @@ Status Master::LoadRun(const store::RunRecord& record) {
     ind.attempts = i.attempts;
     ind.worker = i.worker;
     ind.build_id = i.build_id;
-    if (i.status == "done") {
-      ind.state = Individual::State::kDone;
+    ind.state = i.status;
+    if (i.status == store::ItemStatus::kDone) {
       ind.fitness = i.fitness.value_or(std::nan(""));
       // Durable results of this generation from before the restart count for it.
       if (i.origin != "survivor") ++run.generation_evaluations;
-    } else if (i.status == "failed") {
-      ind.state = Individual::State::kFailed;
+    } else if (i.status == store::ItemStatus::kFailed) {
       ind.fitness = std::nan("");
     } else {
       ++run.remaining;
@@ -344,7 +342,7 @@ Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<ev
       ind.state = std::isnan(*src.inherited_fitness) ? Individual::State::kFailed
                                                      : Individual::State::kDone;
       ind.fitness = *src.inherited_fitness;
-      rec.status = ind.state == Individual::State::kDone ? "done" : "failed";
+      rec.status = ind.state;
       rec.fitness = *src.inherited_fitness;
     } else {
       ++run.remaining;
@@ -379,7 +377,7 @@ Status Master::CompleteGeneration(LiveRun& run) {
     }
     store::GenerationRecord g;
     g.generation = run.generation;
-    g.state = "done";
+    g.state = store::GenerationState::kDone;
     if (stats.scored) {
       g.best = stats.best;
       g.mean = stats.mean;
@@ -402,19 +400,19 @@ Status Master::CompleteGeneration(LiveRun& run) {
 
     const evo::StopReason stop = evo::StopAfter(run.setup.evolution(), run.generation, stats.best);
     if (stop != evo::StopReason::kNone) {
-      Write(SetRunState(run, "finished", evo::StopReasonName(stop)));
+      Write(SetRunState(run, store::RunState::kFinished, evo::StopReasonName(stop)));
       break;
     }
     run.optimizer->Tell(run.generation, genomes, fitness);
     if (const std::string why = run.optimizer->Stop(); !why.empty()) {
-      Write(SetRunState(run, "finished", why));
+      Write(SetRunState(run, store::RunState::kFinished, why));
       break;
     }
     auto next = run.optimizer->Ask(run.generation + 1);
     if (!next.ok()) {
       // A defect of the optimizer, not of the network: this run ends, the master serves on.
       spdlog::error("run {} '{}': {}", run.record.id, run.record.name, next.error().message);
-      Write(SetRunState(run, "finished", "error"));
+      Write(SetRunState(run, store::RunState::kFinished, "error"));
       break;
     }
     if (Status s = StartGeneration(run, run.generation + 1, std::move(*next)); !s.ok()) return s;
@@ -422,36 +420,40 @@ Status Master::CompleteGeneration(LiveRun& run) {
   return fatal_ ? Status(*fatal_) : Status::Ok();
 }
 
-Status Master::SetRunState(LiveRun& run, const std::string& state, const std::string& reason) {
+Status Master::SetRunState(LiveRun& run, store::RunState state, const std::string& reason) {
   run.record.state = state;
   run.dirty = true;
-  if (state == "finished" || state == "stopped") {
+  if (!run.record.live()) {
     run.record.finished_at = store::UnixNow();
     run.record.stop_reason = reason;
     run.queue.clear();
     for (Individual& i : run.individuals) i.queued = false;
     spdlog::info("run {} '{}': {} ({}) after generation {}", run.record.id, run.record.name,
-                 state, reason, run.generation);
+                 store::StateName(state), reason, run.generation);
   }
-  Write(store_->AddEvent(run.record.id, state == "running" ? "resume" : state, reason));
+  // The event kinds are the state names, except that running again is a "resume".
+  Write(store_->AddEvent(run.record.id,
+                         state == store::RunState::kRunning ? "resume" : store::StateName(state),
+                         reason));
   return fatal_ ? Status(*fatal_) : Status::Ok();
 }
 
 // --- The batch (group commit). ---
 
-Status Master::Write(const Status& s) {
+void Master::Write(const Status& s) {
   if (!s.ok() && !fatal_) {
     spdlog::critical("database write failed: {}", s.error().message);
     fatal_ = s.error();
   }
-  return s;
 }
 
 Status Master::EnsureBatch() {
   if (store_->in_transaction()) return Status::Ok();
   batch_opened_ = Clock::now();
   batch_results_ = 0;
-  return Write(store_->Begin());
+  Status s = store_->Begin();
+  Write(s);
+  return s;
 }
 
 Status Master::CommitBatch() {
@@ -466,7 +468,10 @@ Status Master::CommitBatch() {
     run.dirty = false;
   }
   const auto commit_started = Clock::now();
-  if (Status s = Write(store_->Commit()); !s.ok()) return s;
+  if (Status s = store_->Commit(); !s.ok()) {
+    Write(s);
+    return s;
+  }
   if (options_.metrics)
     options_.metrics->ObserveCommit(duration<double>(Clock::now() - commit_started).count());
   // Durable now: tell the workers.
@@ -822,7 +827,7 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   ind.queued = false;
   store::IndividualRecord rec;
   rec.index = r.key().index();
-  rec.status = "done";
+  rec.status = store::ItemStatus::kDone;
   rec.fitness = r.fitness();
   rec.attempts = std::max(ind.attempts, 1u);
   rec.worker = worker;
@@ -858,7 +863,9 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   }
   ack();
   --run.remaining;
-  if (run.remaining == 0) CompleteGeneration(run);
+  if (run.remaining == 0) {
+    IgnoreError(CompleteGeneration(run), "its only error is fatal_, which already ends Run()");
+  }
 }
 
 void Master::HandleGoodbye(const std::string& id, const wire::Goodbye& goodbye) {
@@ -926,17 +933,19 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
         r->set_error("database unavailable");
         break;
       }
-      const char* state = req.command() == wire::ControlRequest::PAUSE    ? "paused"
-                          : req.command() == wire::ControlRequest::RESUME ? "running"
-                                                                          : "stopped";
-      if (run->record.state != state) SetRunState(*run, state, "command");
-      spdlog::info("run {} '{}': {} on command", run->record.id, run->record.name, state);
+      const store::RunState state =
+          req.command() == wire::ControlRequest::PAUSE    ? store::RunState::kPaused
+          : req.command() == wire::ControlRequest::RESUME ? store::RunState::kRunning
+                                                          : store::RunState::kStopped;
+      if (run->record.state != state) Write(SetRunState(*run, state, "command"));
+      spdlog::info("run {} '{}': {} on command", run->record.id, run->record.name,
+                   store::StateName(state));
       // The change is durable before the reply says so.
       if (Status s = CommitBatch(); !s.ok()) {
         r->set_ok(false);
         r->set_error(s.error().message);
       }
-      if (std::string(state) == "running") Dispatch();
+      if (state == store::RunState::kRunning) Dispatch();
       break;
     }
     default:
@@ -992,7 +1001,7 @@ void Master::Requeue(LiveRun& run, uint32_t index) {
     ind.fitness = std::nan("");
     store::IndividualRecord rec;
     rec.index = index;
-    rec.status = "failed";
+    rec.status = store::ItemStatus::kFailed;
     rec.attempts = ind.attempts;
     rec.finished_at = store::UnixNow();
     if (!EnsureBatch().ok()) return;
@@ -1003,7 +1012,9 @@ void Master::Requeue(LiveRun& run, uint32_t index) {
     spdlog::error("run {} '{}': {}", run.record.id, run.record.name, detail);
     Write(store_->AddEvent(run.record.id, "failed", detail));
     --run.remaining;
-    if (run.remaining == 0) CompleteGeneration(run);
+    if (run.remaining == 0) {
+      IgnoreError(CompleteGeneration(run), "its only error is fatal_, which already ends Run()");
+    }
     return;
   }
   // To the front: it has waited longest.
@@ -1144,7 +1155,7 @@ void Master::Housekeeping() {
   }
   // Items without any live lease go back to the queue (after a drop, an expiry, a goodbye).
   for (auto& [id, run] : runs_) {
-    if (!run.active() && run.record.state != "paused") continue;
+    if (!run.live()) continue;
     for (uint32_t k = 0; k < run.individuals.size(); ++k) {
       const Individual& ind = run.individuals[k];
       if (ind.state == Individual::State::kPending && !ind.queued && ind.live_leases == 0)
@@ -1183,7 +1194,8 @@ void Master::Housekeeping() {
 }
 
 metrics::RunGauges Master::RunGaugesOf(const LiveRun& run) {
-  return {run.record.id, run.record.name, run.record.state, run.generation, run.record.best_fitness};
+  return {run.record.id, run.record.name, store::StateName(run.record.state), run.generation,
+          run.record.best_fitness};
 }
 
 void Master::Rejected(const char* reason) {
@@ -1264,14 +1276,15 @@ std::string Master::Summary() {
     char line[256];
     if (!best.ok() || !best->has_value()) {
       std::snprintf(line, sizeof line, "run %lld '%s': %s, no completed generation\n",
-                    static_cast<long long>(id), run->name.c_str(), run->state.c_str());
+                    static_cast<long long>(id), run->name.c_str(),
+                    store::StateName(run->state));
       out += line;
       continue;
     }
     const store::BestRecord& b = **best;
     std::snprintf(line, sizeof line,
                   "run %lld '%s': %s%s%s; best fitness %.17g (generation %llu, index %u)\n",
-                  static_cast<long long>(id), run->name.c_str(), run->state.c_str(),
+                  static_cast<long long>(id), run->name.c_str(), store::StateName(run->state),
                   run->stop_reason.empty() ? "" : " by ", run->stop_reason.c_str(), b.fitness,
                   static_cast<unsigned long long>(b.generation), b.index);
     out += line;

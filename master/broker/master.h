@@ -125,7 +125,8 @@ class Master {
 
   struct Individual {
     std::vector<double> genome;
-    enum class State { kPending, kDone, kFailed } state = State::kPending;
+    using State = store::ItemStatus;  // as stored: pending until a result counts
+    State state = State::kPending;
     double fitness = 0;
     uint32_t attempts = 0;    // leases of proven sessions that ended without a result
     uint32_t dispatches = 0;  // every Work sent for it (Work.attempt)
@@ -153,8 +154,8 @@ class Master {
     Clock::time_point generation_started;
     double mean_episode_seconds = 0;   // EWMA of result wall time, for backup timing
     bool dirty = false;                // runs row changed since the last commit
-    bool active() const { return record.state == "running"; }
-    bool live() const { return record.state == "running" || record.state == "paused"; }
+    bool active() const { return record.state == store::RunState::kRunning; }
+    bool live() const { return record.live(); }
   };
 
   struct Lease {
@@ -188,7 +189,9 @@ class Master {
   Result<std::vector<double>> StartingGenome(const Setup& setup);
 
   // The open batch: every write goes into it; Commit() makes it durable and sends the acks.
-  Status Write(const Status& s);
+  // Write is the sink of every store write: the first failure becomes fatal_, which rolls the
+  // batch back and ends Run() with that error, so a write's caller need not check it.
+  void Write(const Status& s);
   Status EnsureBatch();
   Status CommitBatch();
 
@@ -223,7 +226,7 @@ class Master {
 
   Status CompleteGeneration(LiveRun& run);
   Status StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next);
-  Status SetRunState(LiveRun& run, const std::string& state, const std::string& reason);
+  Status SetRunState(LiveRun& run, store::RunState state, const std::string& reason);
   // `evo-ctl set`: evolution parameters of an unfinished run, from its next generation on.
   Status ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments);
   LiveRun* FindRun(const std::string& name_or_number);

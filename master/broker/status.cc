@@ -43,7 +43,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   RunStatus s;
   s.id = r.id;
   s.name = r.name;
-  s.state = r.state;
+  s.state = store::StateName(r.state);
   s.stop_reason = r.stop_reason;
   s.generation = r.generation;
   s.best_fitness = r.best_fitness;
@@ -59,7 +59,6 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
     const Evolution& e = setup->evolution();
     s.max_generations = e.max_generations();
     s.population = e.population();
-    const bool live = r.state == "running" || r.state == "paused";
     // Episodes per generation: the padding, or everyone when survivors are re-evaluated.
     double per_generation =
         e.randomize_episodes() ? e.population() : e.population() - e.selection();
@@ -68,7 +67,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
       per_generation = static_cast<double>(r.evaluations) / static_cast<double>(r.generation + 1);
       s.population = static_cast<uint64_t>(std::lround(per_generation));
     }
-    if (live && r.evals_per_second > 0 && e.max_generations() > r.generation) {
+    if (r.live() && r.evals_per_second > 0 && e.max_generations() > r.generation) {
       s.seconds_to_limit =
           (e.max_generations() - r.generation) * per_generation / r.evals_per_second;
     }
@@ -170,7 +169,7 @@ Result<json::Value> HistoryDocument(store::Store& store, const std::string& run_
   auto number = [](const std::optional<double>& v) { return v ? json::Value(*v) : json::Value(); };
   json::Array rows;
   for (const store::GenerationRecord& g : *generations) {
-    if (g.state != "done") continue;
+    if (g.state != store::GenerationState::kDone) continue;
     json::Value row = json::Object{};
     row.set("generation", g.generation);
     row.set("best", number(g.best));

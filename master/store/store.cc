@@ -156,6 +156,33 @@ std::string ImmutableUri(const std::string& path) {
 
 }  // namespace
 
+const char* StateName(RunState state) {
+  switch (state) {
+    case RunState::kRunning: return "running";
+    case RunState::kPaused: return "paused";
+    case RunState::kStopped: return "stopped";
+    case RunState::kFinished: return "finished";
+  }
+  std::abort();
+}
+
+const char* StateName(GenerationState state) {
+  switch (state) {
+    case GenerationState::kEvaluating: return "evaluating";
+    case GenerationState::kDone: return "done";
+  }
+  std::abort();
+}
+
+const char* StateName(ItemStatus status) {
+  switch (status) {
+    case ItemStatus::kPending: return "pending";
+    case ItemStatus::kDone: return "done";
+    case ItemStatus::kFailed: return "failed";
+  }
+  std::abort();
+}
+
 double UnixNow() {
   using namespace std::chrono;
   return duration<double>(system_clock::now().time_since_epoch()).count();
@@ -213,6 +240,11 @@ class Store::Stmt {
   }
   Stmt& Text(const std::string& v) {
     sqlite3_bind_text(s_, ++n_, v.data(), static_cast<int>(v.size()), SQLITE_STATIC);
+    return *this;
+  }
+  // Names with static storage (StateName), bound without a copy.
+  Stmt& Text(const char* v) {
+    sqlite3_bind_text(s_, ++n_, v, -1, SQLITE_STATIC);
     return *this;
   }
   Stmt& OptText(const std::string& v) { return v.empty() ? Null() : Text(v); }
@@ -472,7 +504,7 @@ Status Store::Migrate() {
   if (Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
   for (int v = from; v < kSchemaVersion; ++v) {
     if (Status s = Exec(kMigrations[v]); !s.ok()) {
-      Exec("ROLLBACK");
+      IgnoreError(Exec("ROLLBACK"), "the migration's own error is the one to report");
       return MakeError(s.error().message + " (migrating schema " + std::to_string(v) + " to " +
                        std::to_string(v + 1) + ")");
     }
@@ -480,7 +512,7 @@ Status Store::Migrate() {
   std::string pragmas = "PRAGMA application_id = " + std::to_string(kApplicationId) +
                         "; PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";";
   if (Status s = Exec(pragmas.c_str()); !s.ok()) {
-    Exec("ROLLBACK");
+    IgnoreError(Exec("ROLLBACK"), "the pragmas' own error is the one to report");
     return s;
   }
   in_transaction_ = true;
@@ -529,11 +561,11 @@ Result<int64_t> Store::AddRun(const RunRecord& r) {
                      "evaluations, duplicates, stale, created_at, finished_at, stop_reason, "
                      "best_fitness, mean_fitness, evals_per_second, algorithm, sigma, restarts) "
                      "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  q.Text(r.name).Text(r.setup_text).Text(r.setup_hash).Int(AsInt(r.seed)).Text(r.state)
-      .Int(AsInt(r.generation)).Int(AsInt(r.evaluations)).Int(AsInt(r.duplicates))
-      .Int(AsInt(r.stale)).Real(r.created_at).Real(r.finished_at).Text(r.stop_reason)
-      .Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second).Text(r.algorithm)
-      .Real(r.sigma).Int(r.restarts);
+  q.Text(r.name).Text(r.setup_text).Text(r.setup_hash).Int(AsInt(r.seed))
+      .Text(StateName(r.state)).Int(AsInt(r.generation)).Int(AsInt(r.evaluations))
+      .Int(AsInt(r.duplicates)).Int(AsInt(r.stale)).Real(r.created_at).Real(r.finished_at)
+      .Text(r.stop_reason).Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second)
+      .Text(r.algorithm).Real(r.sigma).Int(r.restarts);
   if (q.Step() != SQLITE_DONE) return SqlError("add run");
   return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
 }
@@ -542,9 +574,10 @@ Status Store::UpdateRun(const RunRecord& r) {
   SIMLOID_PREPARE(q, "UPDATE runs SET state=?, generation=?, evaluations=?, duplicates=?, "
                      "stale=?, finished_at=?, stop_reason=?, best_fitness=?, mean_fitness=?, "
                      "evals_per_second=?, sigma=?, restarts=? WHERE id=?");
-  q.Text(r.state).Int(AsInt(r.generation)).Int(AsInt(r.evaluations)).Int(AsInt(r.duplicates))
-      .Int(AsInt(r.stale)).Real(r.finished_at).Text(r.stop_reason).Real(r.best_fitness)
-      .Real(r.mean_fitness).Real(r.evals_per_second).Real(r.sigma).Int(r.restarts).Int(r.id);
+  q.Text(StateName(r.state)).Int(AsInt(r.generation)).Int(AsInt(r.evaluations))
+      .Int(AsInt(r.duplicates)).Int(AsInt(r.stale)).Real(r.finished_at).Text(r.stop_reason)
+      .Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second).Real(r.sigma)
+      .Int(r.restarts).Int(r.id);
   if (q.Step() != SQLITE_DONE) return SqlError("update run");
   return Status::Ok();
 }
@@ -561,7 +594,8 @@ Status Store::PutGeneration(int64_t run, const GenerationRecord& g) {
   SIMLOID_PREPARE(q, "INSERT OR REPLACE INTO generations(run_id, generation, state, best, mean, "
                      "min, best_index, evaluations, started_at, finished_at, optimizer_state, "
                      "sigma) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)");
-  q.Int(run).Int(AsInt(g.generation)).Text(g.state).Real(g.best).Real(g.mean).Real(g.min);
+  q.Int(run).Int(AsInt(g.generation)).Text(StateName(g.state)).Real(g.best).Real(g.mean)
+      .Real(g.min);
   if (g.best_index)
     q.Int(*g.best_index);
   else
@@ -582,8 +616,8 @@ Status Store::InsertIndividual(int64_t run, uint64_t generation, const Individua
                      "build_id, abort_reason, steps, sim_seconds, wall_seconds, finished_at) "
                      "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   const std::string blob = EncodeGenome(i.genome);
-  q.Int(run).Int(AsInt(generation)).Int(i.index).Blob(blob).Text(i.status).Real(i.fitness)
-      .Text(i.origin);
+  q.Int(run).Int(AsInt(generation)).Int(i.index).Blob(blob).Text(StateName(i.status))
+      .Real(i.fitness).Text(i.origin);
   if (i.parent_a >= 0) q.Int(i.parent_a); else q.Null();
   if (i.parent_b >= 0) q.Int(i.parent_b); else q.Null();
   q.Int(i.mutated).Int(AsInt(i.episode_seed)).Int(i.attempts).OptText(i.worker)
@@ -598,9 +632,9 @@ Status Store::UpdateIndividualResult(int64_t run, uint64_t generation,
   SIMLOID_PREPARE(q, "UPDATE individuals SET status=?, fitness=?, attempts=?, worker=?, "
                      "build_id=?, abort_reason=?, steps=?, sim_seconds=?, wall_seconds=?, "
                      "finished_at=? WHERE run_id=? AND generation=? AND idx=?");
-  q.Text(i.status).Real(i.fitness).Int(i.attempts).OptText(i.worker).OptText(i.build_id)
-      .OptText(i.abort_reason).Int(AsInt(i.steps)).Real(i.sim_seconds).Real(i.wall_seconds)
-      .Real(i.finished_at).Int(run).Int(AsInt(generation)).Int(i.index);
+  q.Text(StateName(i.status)).Real(i.fitness).Int(i.attempts).OptText(i.worker)
+      .OptText(i.build_id).OptText(i.abort_reason).Int(AsInt(i.steps)).Real(i.sim_seconds)
+      .Real(i.wall_seconds).Real(i.finished_at).Int(run).Int(AsInt(generation)).Int(i.index);
   if (q.Step() != SQLITE_DONE) return SqlError("record result");
   if (sqlite3_changes(db_) != 1) return MakeError(path_ + ": result for a missing individual");
   return Status::Ok();
@@ -660,15 +694,33 @@ Result<std::optional<std::string>> Store::GetMeta(const std::string& key) {
   "algorithm, sigma, restarts"
 
 namespace {
+
+// The stored name back to its enum; anything else means the file was not written by a store
+// (the schema's CHECK constraints allow only these names), so it is an Error naming the column.
+template <typename E, size_t N>
+Result<E> ParseState(const std::string& text, const char* column, const E (&all)[N]) {
+  for (E e : all)
+    if (text == StateName(e)) return e;
+  return MakeError(std::string(column) + ": unknown value '" + text + "'");
+}
+constexpr RunState kRunStates[] = {RunState::kRunning, RunState::kPaused, RunState::kStopped,
+                                   RunState::kFinished};
+constexpr GenerationState kGenerationStates[] = {GenerationState::kEvaluating,
+                                                 GenerationState::kDone};
+constexpr ItemStatus kItemStatuses[] = {ItemStatus::kPending, ItemStatus::kDone,
+                                        ItemStatus::kFailed};
+
 template <typename S>
-RunRecord ReadRun(const S& q) {
+Result<RunRecord> ReadRun(const S& q, const std::string& path) {
+  auto state = ParseState(q.ColText(5), "runs.state", kRunStates);
+  if (!state.ok()) return MakeError(path + ": " + state.error().message);
   RunRecord r;
   r.id = q.ColInt(0);
   r.name = q.ColText(1);
   r.setup_text = q.ColText(2);
   r.setup_hash = q.ColText(3);
   r.seed = AsUint(q.ColInt(4));
-  r.state = q.ColText(5);
+  r.state = *state;
   r.generation = AsUint(q.ColInt(6));
   r.evaluations = AsUint(q.ColInt(7));
   r.duplicates = AsUint(q.ColInt(8));
@@ -690,7 +742,11 @@ Result<std::vector<RunRecord>> Store::Runs() {
   SIMLOID_PREPARE(q, "SELECT " SIMLOID_RUN_COLUMNS " FROM runs ORDER BY id");
   std::vector<RunRecord> runs;
   int rc;
-  while ((rc = q.Step()) == SQLITE_ROW) runs.push_back(ReadRun(q));
+  while ((rc = q.Step()) == SQLITE_ROW) {
+    auto run = ReadRun(q, path_);
+    if (!run.ok()) return run.error();
+    runs.push_back(std::move(*run));
+  }
   if (rc != SQLITE_DONE) return SqlError("read runs");
   return runs;
 }
@@ -699,12 +755,12 @@ Result<RunRecord> Store::FindRun(const std::string& key) {
   if (const std::optional<int64_t> number = ParseRunNumber(key)) {
     SIMLOID_PREPARE(q, "SELECT " SIMLOID_RUN_COLUMNS " FROM runs WHERE id=?");
     q.Int(*number);
-    if (q.Step() == SQLITE_ROW) return ReadRun(q);
+    if (q.Step() == SQLITE_ROW) return ReadRun(q, path_);
   }
   SIMLOID_PREPARE(q, "SELECT " SIMLOID_RUN_COLUMNS " FROM runs WHERE name=? ORDER BY id DESC LIMIT 1");
   q.Text(key);
   int rc = q.Step();
-  if (rc == SQLITE_ROW) return ReadRun(q);
+  if (rc == SQLITE_ROW) return ReadRun(q, path_);
   if (rc != SQLITE_DONE) return SqlError("find run");
   return MakeError(path_ + ": no run named or numbered '" + key + "'");
 }
@@ -718,10 +774,12 @@ Result<std::vector<IndividualRecord>> Store::Individuals(int64_t run, uint64_t g
   std::vector<IndividualRecord> out;
   int rc;
   while ((rc = q.Step()) == SQLITE_ROW) {
+    auto status = ParseState(q.ColText(2), "individuals.status", kItemStatuses);
+    if (!status.ok()) return MakeError(path_ + ": " + status.error().message);
     IndividualRecord i;
     i.index = static_cast<uint32_t>(q.ColInt(0));
     i.genome = q.ColGenome(1);
-    i.status = q.ColText(2);
+    i.status = *status;
     i.fitness = q.ColOptReal(3);
     i.origin = q.ColText(4);
     i.parent_a = q.IsNull(5) ? -1 : static_cast<int32_t>(q.ColInt(5));
@@ -750,9 +808,11 @@ Result<std::vector<GenerationRecord>> Store::Generations(int64_t run) {
   std::vector<GenerationRecord> out;
   int rc;
   while ((rc = q.Step()) == SQLITE_ROW) {
+    auto state = ParseState(q.ColText(1), "generations.state", kGenerationStates);
+    if (!state.ok()) return MakeError(path_ + ": " + state.error().message);
     GenerationRecord g;
     g.generation = AsUint(q.ColInt(0));
-    g.state = q.ColText(1);
+    g.state = *state;
     g.best = q.ColOptReal(2);
     g.mean = q.ColOptReal(3);
     g.min = q.ColOptReal(4);

@@ -35,13 +35,23 @@ inline constexpr int kSchemaVersion = 3;
 // PRAGMA application_id: "SiMo". Marks the file as ours for `file(1)` and for Open().
 inline constexpr int32_t kApplicationId = 0x53694d6f;
 
+// States as the code sees them. The database keeps their names (SCHEMA.md: 'running', 'done'...),
+// converted in store.cc and nowhere else, so databases written before these enums load as they
+// are. StateName gives the stored name, also what status JSON and logs show.
+enum class RunState { kRunning, kPaused, kStopped, kFinished };
+enum class GenerationState { kEvaluating, kDone };
+enum class ItemStatus { kPending, kDone, kFailed };
+const char* StateName(RunState state);
+const char* StateName(GenerationState state);
+const char* StateName(ItemStatus status);
+
 struct RunRecord {
   int64_t id = 0;
   std::string name;
   std::string setup_text;
   std::string setup_hash;
   uint64_t seed = 0;
-  std::string state = "running";  // running | paused | stopped | finished
+  RunState state = RunState::kRunning;
   uint64_t generation = 0;        // the generation being evaluated (or the last one)
   uint64_t evaluations = 0;       // episodes whose result counted
   uint64_t duplicates = 0;        // results dropped because one had already counted
@@ -57,11 +67,14 @@ struct RunRecord {
   std::string algorithm = "GA";
   std::optional<double> sigma;
   uint32_t restarts = 0;
+
+  // Running or paused: a master serves it (finished and stopped runs are over for good).
+  bool live() const { return state == RunState::kRunning || state == RunState::kPaused; }
 };
 
 struct GenerationRecord {
   uint64_t generation = 0;
-  std::string state = "evaluating";  // evaluating | done
+  GenerationState state = GenerationState::kEvaluating;
   std::optional<double> best, mean, min;
   std::optional<uint32_t> best_index;
   uint64_t evaluations = 0;  // episodes run for this generation (survivors not counted)
@@ -76,7 +89,7 @@ struct GenerationRecord {
 struct IndividualRecord {
   uint32_t index = 0;
   std::vector<double> genome;
-  std::string status = "pending";  // pending | done | failed
+  ItemStatus status = ItemStatus::kPending;
   std::optional<double> fitness;
   std::string origin;  // init | survivor | crossover | copy
   int32_t parent_a = -1, parent_b = -1;

@@ -130,9 +130,12 @@ int Report(const ReportOptions& o) {
   auto best = (*store)->Best(run->id);
   if (best.ok() && best->has_value()) {
     const store::BestRecord& b = **best;
-    WriteGenomeFile(o.out + "/best.genome", b.genome,
-                    "run " + std::to_string(run->id) + " '" + run->name + "' generation " +
-                        std::to_string(b.generation) + " index " + std::to_string(b.index));
+    if (Status s = WriteGenomeFile(o.out + "/best.genome", b.genome,
+                                   "run " + std::to_string(run->id) + " '" + run->name +
+                                       "' generation " + std::to_string(b.generation) +
+                                       " index " + std::to_string(b.index));
+        !s.ok())
+      return Fail(s.error().message, 1);
     ReplayService replays(ReplayOptions(o.cache_dir, o.replay_wall_limit_seconds));
     auto path = replays.Make({run->setup_text, run->setup_hash, b.genome, b.episode_seed});
     if (!path.ok()) return Fail("replay of the best individual: " + path.error().message, 1);

@@ -46,8 +46,9 @@ std::string Duration(double seconds) {
   return buf;
 }
 
-std::string StateBadge(const std::string& state) {
-  return "<span class=\"state state-" + Escape(state) + "\">" + Escape(state) + "</span>";
+std::string StateBadge(store::RunState state) {
+  const std::string name = store::StateName(state);
+  return "<span class=\"state state-" + name + "\">" + name + "</span>";
 }
 
 std::string RunHref(const store::RunRecord& r) { return "/runs/" + std::to_string(r.id); }
@@ -92,7 +93,7 @@ History Downsample(const std::vector<store::GenerationRecord>& generations, size
   History h;
   std::vector<const store::GenerationRecord*> done;
   for (const auto& g : generations)
-    if (g.state == "done") done.push_back(&g);
+    if (g.state == store::GenerationState::kDone) done.push_back(&g);
   h.generations = done.size();
   h.bucket = std::max<size_t>(1, (done.size() + max_points - 1) / std::max<size_t>(1, max_points));
   for (size_t i = 0; i < done.size(); i += h.bucket) {
@@ -271,8 +272,8 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   if (current.ok()) {
     size_t done = 0, failed = 0, pending = 0;
     for (const auto& i : *current) {
-      if (i.status == "done") ++done;
-      else if (i.status == "failed") ++failed;
+      if (i.status == store::ItemStatus::kDone) ++done;
+      else if (i.status == store::ItemStatus::kFailed) ++failed;
       else ++pending;
     }
     b += "<p>Generation " + std::to_string(r.generation) + ": " + std::to_string(done) +
@@ -312,7 +313,7 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   // not stay fast on long runs).
   std::optional<uint64_t> last_done;
   for (const auto& g : *generations)
-    if (g.state == "done") last_done = g.generation;
+    if (g.state == store::GenerationState::kDone) last_done = g.generation;
   if (last_done) {
     auto inds = store.Individuals(r.id, *last_done);
     if (inds.ok()) {
@@ -350,7 +351,7 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
 
   std::string page_body = "<h1>Run " + std::to_string(r.id) + " '" + Escape(r.name) + "' " +
                           StateBadge(r.state) + "</h1>";
-  page_body += (r.state == "running" ? "<div id=\"live\" data-live=\"3\">" : "<div id=\"live\">") + b + "</div>";
+  page_body += (r.state == store::RunState::kRunning ? "<div id=\"live\" data-live=\"3\">" : "<div id=\"live\">") + b + "</div>";
   page_body += "<section class=\"card\"><h2>Setup</h2><pre id=\"setup\">" + Escape(r.setup_text) +
                "</pre></section>" + Footer(ctx);
   viewer::Page page;
@@ -404,7 +405,7 @@ Response IndividualPage(store::Store& store, const std::string& run_key, uint64_
   char fit[40];
   std::snprintf(fit, sizeof fit, "%.17g", i.fitness.value_or(NAN));
   kv("fitness", i.fitness ? "<span class=\"mono\" id=\"stored-fitness\">" + std::string(fit) + "</span>" : "–");
-  kv("status", Escape(i.status) + (i.abort_reason.empty() ? "" : " (" + Escape(i.abort_reason) + ")"));
+  kv("status", Escape(store::StateName(i.status)) + (i.abort_reason.empty() ? "" : " (" + Escape(i.abort_reason) + ")"));
   std::string origin = Escape(i.origin) + (i.mutated ? ", mutated" : "");
   if (generation > 0) {
     for (int32_t p : {i.parent_a, i.parent_b})

@@ -128,9 +128,9 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
       int status = 404;
       auto found = FindIndividual(st, run, g, static_cast<uint32_t>(i), &status);
       if (!found.ok()) return JsonError(status, found.error().message);
-      if (found->individual.status != "done")
+      if (found->individual.status != store::ItemStatus::kDone)
         return JsonError(409, "individual " + std::to_string(i) + " of generation " + std::to_string(g) +
-                                  " is " + found->individual.status + ": nothing to replay yet");
+                                  " is " + store::StateName(found->individual.status) + ": nothing to replay yet");
       ReplayRequest rq{found->run.setup_text, found->run.setup_hash, found->individual.genome,
                        found->individual.episode_seed};
       ReplayService::State state = replays->Request(rq);

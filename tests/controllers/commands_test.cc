@@ -12,8 +12,8 @@
 
 #include "common/json.h"
 #include "common/setup_loader.h"
-#include "worker/robot/robot_model.h"
 #include "tests/scratch_dir.h"
+#include "worker/robot/robot_model.h"
 
 namespace simloid {
 namespace {

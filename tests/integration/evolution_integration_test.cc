@@ -83,7 +83,7 @@ void ExpectCompleteAndCountedOnce(const std::string& db) {
   ASSERT_TRUE(store.ok()) << store.error().message;
   auto run = (*store)->FindRun("rastrigin-it");
   ASSERT_TRUE(run.ok());
-  EXPECT_EQ(run->state, "finished");
+  EXPECT_EQ(run->state, store::RunState::kFinished);
   EXPECT_EQ(run->stop_reason, "max_generations");
   EXPECT_EQ(run->generation, kGenerations - 1);
   EXPECT_EQ(run->evaluations, kExpectedEvaluations);
@@ -92,13 +92,13 @@ void ExpectCompleteAndCountedOnce(const std::string& db) {
   ASSERT_EQ(generations->size(), kGenerations);
   uint64_t evaluated = 0;
   for (const auto& g : *generations) {
-    EXPECT_EQ(g.state, "done") << "generation " << g.generation;
+    EXPECT_EQ(g.state, store::GenerationState::kDone) << "generation " << g.generation;
     auto inds = (*store)->Individuals(run->id, g.generation);
     ASSERT_TRUE(inds.ok());
     ASSERT_EQ(inds->size(), kPopulation) << "generation " << g.generation;
     uint64_t here = 0;
     for (const auto& i : *inds) {
-      EXPECT_EQ(i.status, "done") << "gen " << g.generation << " #" << i.index;
+      EXPECT_EQ(i.status, store::ItemStatus::kDone) << "gen " << g.generation << " #" << i.index;
       EXPECT_TRUE(i.fitness.has_value());
       if (i.origin == "survivor") {
         EXPECT_TRUE(i.worker.empty());
@@ -231,7 +231,7 @@ TEST_F(EvolutionIT, MasterKilledMidGenerationResumesFromItsFile) {
     ASSERT_TRUE(store.ok()) << store.error().message;
     auto run = (*store)->FindRun("rastrigin-it");
     ASSERT_TRUE(run.ok());
-    EXPECT_EQ(run->state, "running");  // killed before the end
+    EXPECT_EQ(run->state, store::RunState::kRunning);  // killed before the end
     EXPECT_LT(run->evaluations, kExpectedEvaluations);
   }
   // The same port: the workers that never stopped find the new master themselves.
@@ -315,7 +315,7 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
     ASSERT_TRUE(store.ok()) << store.error().message;
     auto found = (*store)->FindRun("cma-it");
     ASSERT_TRUE(found.ok());
-    EXPECT_EQ(found->state, "running");  // killed before the end
+    EXPECT_EQ(found->state, store::RunState::kRunning);  // killed before the end
   }
   auto again = StartMaster(bind, false);
   auto code = again->Wait(60s);
@@ -419,7 +419,7 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   EXPECT_EQ(master->Wait(20s), std::optional<int>(0)) << master->Stderr();
   auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
   ASSERT_TRUE(store.ok());
-  EXPECT_EQ((*store)->FindRun("rastrigin-it")->state, "stopped");
+  EXPECT_EQ((*store)->FindRun("rastrigin-it")->state, store::RunState::kStopped);
   auto bad = RunCommand({kCtl, "--db", db_, "best", "no-such-run"}, (dir_ / "bad").string());
   EXPECT_EQ(bad.code, 2);
 }
@@ -468,7 +468,7 @@ TEST_F(EvolutionIT, ParametersChangeDuringARunAndSurviveARestart) {
   ASSERT_TRUE(store.ok());
   auto run = (*store)->FindRun("rastrigin-it");
   ASSERT_TRUE(run.ok());
-  EXPECT_EQ(run->state, "finished");
+  EXPECT_EQ(run->state, store::RunState::kFinished);
   EXPECT_EQ(run->stop_reason, "max_generations");
   EXPECT_EQ(run->generation, 2u);  // generations 0, 1, 2 instead of the setup's 8
   auto events = (*store)->Events(run->id);
@@ -507,7 +507,7 @@ TEST_F(EvolutionIT, GracefulStopThenTwoRunsShareTheWorkers) {
   ASSERT_TRUE(store.ok());
   auto other = (*store)->FindRun("sphere-second");
   ASSERT_TRUE(other.ok());
-  EXPECT_EQ(other->state, "finished");
+  EXPECT_EQ(other->state, store::RunState::kFinished);
   EXPECT_EQ(other->evaluations, kExpectedEvaluations);
   // Fair share: the two runs progressed side by side, not one after the other.
   auto first_gens = (*store)->Generations((*store)->FindRun("rastrigin-it")->id);
@@ -568,13 +568,13 @@ std::string Snapshot(const std::string& db) {
   auto runs = (*store)->Runs();
   if (!runs.ok()) return runs.error().message;
   for (const auto& r : *runs) {
-    s += r.name + " " + r.state + " g" + std::to_string(r.generation) + " e" +
+    s += r.name + " " + store::StateName(r.state) + " g" + std::to_string(r.generation) + " e" +
          std::to_string(r.evaluations) + " d" + std::to_string(r.duplicates) + " s" +
          std::to_string(r.stale) + "\n";
     auto inds = (*store)->Individuals(r.id, r.generation);
     if (!inds.ok()) return inds.error().message;
     for (const auto& i : *inds)
-      s += std::to_string(i.index) + ":" + i.status + ":" + std::to_string(i.attempts) + " ";
+      s += std::to_string(i.index) + ":" + store::StateName(i.status) + ":" + std::to_string(i.attempts) + " ";
   }
   return s;
 }
@@ -754,7 +754,7 @@ TEST_F(EvolutionIT, ResultsCountOnlyFromTheLeaseHolderWithFiniteNumbers) {
   auto inds = (*store)->Individuals(run->id, 0);
   EXPECT_EQ(*(*inds)[work.key().index()].fitness, 1.5);
   EXPECT_EQ((*inds)[work.key().index()].build_id, "build-A");
-  EXPECT_EQ((*inds)[b_work.key().index()].status, "pending");
+  EXPECT_EQ((*inds)[b_work.key().index()].status, store::ItemStatus::kPending);
   auto events = (*store)->Events(run->id);
   ASSERT_TRUE(events.ok());
   for (const auto& e : *events) EXPECT_NE(e.kind, "nondeterminism") << e.detail;
@@ -795,7 +795,7 @@ evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN 
     auto store = store::Store::Open(db, store::Store::Mode::kReadOnly);
     ASSERT_TRUE(store.ok());
     auto run = (*store)->FindRun("physics-it");
-    EXPECT_EQ(run->state, "finished");
+    EXPECT_EQ(run->state, store::RunState::kFinished);
     EXPECT_EQ(run->evaluations, 6u + 4u);
     auto out = RunCommand({kCtl, "--db", db, "best", "physics-it", "--json"},
                           (dir_ / ("best" + std::to_string(k))).string());

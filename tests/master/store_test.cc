@@ -95,7 +95,7 @@ TEST_F(StoreTest, NewDatabaseRoundTripsBitForBit) {
     i.origin = "init";
     i.episode_seed = UINT64_MAX;
     ASSERT_TRUE((*s)->InsertIndividual(run, 0, i).ok());
-    i.status = "done";
+    i.status = ItemStatus::kDone;
     i.fitness = 0.30000000000000004;
     i.worker = "w/1";
     i.attempts = 2;
@@ -160,7 +160,7 @@ TEST_F(StoreTest, NanFitnessIsStoredAsNull) {
   IndividualRecord i;
   i.origin = "init";
   i.fitness = std::nan("");
-  i.status = "failed";
+  i.status = ItemStatus::kFailed;
   ASSERT_TRUE((*s)->InsertIndividual(run, 0, i).ok());
   ASSERT_TRUE((*s)->Commit().ok());
   EXPECT_FALSE((*(*s)->Individuals(run, 0))[0].fitness.has_value());
@@ -248,6 +248,7 @@ TEST_F(StoreTest, MigratesForwardKeepingData) {
   auto run = (*s)->FindRun("7");
   ASSERT_TRUE(run.ok());
   EXPECT_EQ(run->name, "old");
+  EXPECT_EQ(run->state, RunState::kRunning);  // the stored text, read as the enum
   EXPECT_EQ(run->best_fitness.value_or(0), 2.5);
   EXPECT_EQ(run->mean_fitness.value_or(0), 1.5);
   // Schema 3: runs from before the optimizer seam were GA runs with no stored state.
@@ -261,6 +262,28 @@ TEST_F(StoreTest, MigratesForwardKeepingData) {
   ASSERT_TRUE(events.ok());
   ASSERT_FALSE(events->empty());
   EXPECT_EQ(events->back().kind, "migrate");
+}
+
+// States are stored as their names; a name no store writes (the schema's CHECK bypassed) is an
+// Error naming the file and the column, not a guess.
+TEST_F(StoreTest, UnknownStateTextIsAnErrorNamingTheColumn) {
+  const std::string path = Path("state.db");
+  {
+    auto s = Store::Open(path, Store::Mode::kReadWrite);
+    ASSERT_TRUE(s.ok());
+    ASSERT_TRUE((*s)->Begin().ok());
+    ASSERT_TRUE((*s)->AddRun(SampleRun()).ok());
+    ASSERT_TRUE((*s)->Commit().ok());
+  }
+  Sql(path, "PRAGMA ignore_check_constraints = ON; UPDATE runs SET state = 'sleeping';");
+  auto s = Store::Open(path, Store::Mode::kReadOnly);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto runs = (*s)->Runs();
+  ASSERT_FALSE(runs.ok());
+  EXPECT_NE(runs.error().message.find(path), std::string::npos) << runs.error().message;
+  EXPECT_NE(runs.error().message.find("runs.state: unknown value 'sleeping'"), std::string::npos)
+      << runs.error().message;
+  EXPECT_FALSE((*s)->FindRun("sphere").ok());
 }
 
 // A transaction is all or nothing even when the process dies inside it (kill -9 after the
@@ -279,16 +302,17 @@ TEST_F(StoreTest, TransactionIsAtomicAcrossAKill) {
   if (child == 0) {
     auto s = Store::Open(path, Store::Mode::kReadWrite);
     if (!s.ok()) _exit(3);
-    (*s)->Begin();
-    (*s)->AddRun(SampleRun());
+    // A write that fails exits instead of being killed, which fails the test below: the
+    // transaction must really hold the writes when the kill comes.
+    if (!(*s)->Begin().ok() || !(*s)->AddRun(SampleRun()).ok()) _exit(5);
     GenerationRecord g;
-    (*s)->PutGeneration(1, g);
+    if (!(*s)->PutGeneration(1, g).ok()) _exit(6);
     for (uint32_t k = 0; k < 2000; ++k) {
       IndividualRecord i;
       i.index = k;
       i.genome.assign(100, 1.0);
       i.origin = "init";
-      (*s)->InsertIndividual(1, 0, i);
+      if (!(*s)->InsertIndividual(1, 0, i).ok()) _exit(7);
     }
     kill(getpid(), SIGKILL);
     _exit(4);
@@ -348,7 +372,7 @@ TEST_F(StoreTest, BestPrefersHighestThenEarliest) {
     }
     GenerationRecord g;
     g.generation = gen;
-    g.state = "done";
+    g.state = GenerationState::kDone;
     g.best = gen == 0 ? 1.0 : 2.0;
     g.best_index = gen == 0 ? 0 : 1;
     ASSERT_TRUE((*s)->PutGeneration(run, g).ok());

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 store::GenerationRecord Gen(uint64_t g, double best, double mean, double min) {
   store::GenerationRecord r;
   r.generation = g;
-  r.state = "done";
+  r.state = store::GenerationState::kDone;
   r.best = best, r.mean = mean, r.min = min;
   r.started_at = 1000 + static_cast<double>(g);
   r.finished_at = r.started_at + 0.5;
@@ -76,7 +76,7 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
     run.setup_text = SetupToText(*setup);
     run.setup_hash = SetupHash(*setup);
     run.generation = generations;
-    run.state = "finished";
+    run.state = store::RunState::kFinished;
     auto id = (*s)->AddRun(run);
     EXPECT_TRUE(id.ok());
     for (uint64_t g = 0; g < generations; ++g) {
@@ -85,7 +85,7 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
         store::IndividualRecord ind;
         ind.index = i;
         ind.genome.assign(9, 0.01 * i);
-        ind.status = "done";
+        ind.status = store::ItemStatus::kDone;
         ind.fitness = 0.1 * g - 0.01 * i;
         ind.origin = "init";
         EXPECT_TRUE((*s)->InsertIndividual(*id, g, ind).ok());

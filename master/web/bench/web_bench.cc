@@ -36,12 +36,12 @@ int main(int argc, char** argv) {
     run.setup_text = SetupToText(*setup);
     run.setup_hash = SetupHash(*setup);
     run.generation = generations;
-    run.state = "running";
+    run.state = store::RunState::kRunning;
     const int64_t id = *(*s)->AddRun(run);
     for (uint64_t g = 0; g < generations; ++g) {
       store::GenerationRecord r;
       r.generation = g;
-      r.state = "done";
+      r.state = store::GenerationState::kDone;
       r.best = std::log1p(static_cast<double>(g)) + 0.1 * std::sin(static_cast<double>(g));
       r.mean = *r.best * 0.7;
       r.min = *r.best * 0.2;
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
       store::IndividualRecord ind;
       ind.index = i;
       ind.genome.assign(51, 0.1);
-      ind.status = "done";
+      ind.status = store::ItemStatus::kDone;
       ind.fitness = 1.0 + i;
       (void)(*s)->InsertIndividual(id, generations - 1, ind);
     }
