@@ -13,8 +13,8 @@
 #include <zmq.hpp>
 
 #include "common/setup_loader.h"
-#include "simloid/build_info.h"
 #include "common/wire.h"
+#include "simloid/build_info.h"
 
 namespace simloid::net {
 namespace {
@@ -27,6 +27,24 @@ constexpr milliseconds kSetupRetry{1000};
 // Results kept for resending until acknowledged; beyond this the oldest are forgotten (the
 // master recomputes them), so a long master outage cannot grow a worker without bound.
 constexpr size_t kMaxUnacked = 10000;
+// Messages read per wake-up before results and heartbeats get their turn.
+constexpr int kMaxReadsPerTurn = 1000;
+
+wire::Envelope ResultEnvelope(const JobResult& r, uint32_t credit) {
+  wire::Envelope e;
+  wire::Result* m = e.mutable_result();
+  *m->mutable_key() = r.key;
+  m->set_attempt(r.attempt);
+  m->set_fitness(r.fitness);
+  m->set_aborted(r.aborted);
+  m->set_abort_reason(r.abort_reason);
+  m->set_steps(r.steps);
+  m->set_sim_seconds(r.sim_seconds);
+  m->set_wall_seconds(r.wall_seconds);
+  m->set_error(r.error);
+  m->set_credit(credit);
+  return e;
+}
 
 }  // namespace
 
@@ -96,385 +114,437 @@ std::optional<Job> Session::Next(std::optional<JobResult>& result) {
   return s.running->job;
 }
 
-void Session::Loop() {
-  State& s = *state_;
-  zmq::context_t ctx(1);
-  std::unique_ptr<zmq::socket_t> sock;
-  const std::string& who = options_.name;
+// The socket thread's side of the session, one method per message of proto/PROTOCOL.md. Only
+// the socket thread touches a Link; what it shares with the episode thread is in State.
+class Session::Link {
+ public:
+  explicit Link(Session& session)
+      : session_(session), s_(*session.state_), options_(session.options_),
+        who_(options_.name) {}
 
-  std::map<std::string, std::shared_ptr<const Setup>> setups;
-  struct Waiting {
+  // Until the session has stopped (or std::_Exit on an abandoned episode).
+  void Run();
+
+ private:
+  struct Waiting {  // work whose setup is still being fetched
     wire::Work work;
     uint64_t epoch;
   };
-  std::map<std::string, std::vector<Waiting>> waiting;  // by setup hash
-  std::map<std::string, Clock::time_point> asked;
-  struct Unacked {
+  struct Unacked {  // a result sent but not yet acknowledged
     wire::Result result;
     uint64_t sent_epoch;
   };
-  std::deque<Unacked> unacked;
+  using Outbox = std::deque<std::pair<JobResult, uint64_t>>;
 
-  uint64_t epoch = 0;  // bumped by every Hello
-  bool welcomed = false;
-  milliseconds backoff = kReconnectInitial;
-  Clock::time_point last_heard = Clock::now(), last_sent = Clock::now();
-  bool goodbye_sent = false;
+  // --- Connection: Hello, heartbeats, back-off. ---
+  void Connect();
+  void Send(const wire::Envelope& e);
+  void SendHello();
+  void SendHeartbeatIfSilent();
+  void BackOff();
+  // --- Messages from the master. ---
+  void Receive();
+  void Handle(const wire::Envelope& e);
+  void OnWelcome(const wire::Welcome& welcome);
+  void OnRehello();
+  void OnWork(const wire::Work& work);
+  void OnSetupReply(const wire::SetupReply& reply);
+  void OnAck(const wire::Ack& ack);
+  void OnReject(const wire::Reject& reject);
+  void RequestSetup(const std::string& hash);
+  void RetrySetupRequests();
+  // --- Work to the episode thread, results back. ---
+  void Deliver(const wire::Work& work, uint64_t epoch, std::shared_ptr<const Setup> setup);
+  Outbox TakeOutbox();
+  void Remember(wire::Result result, uint64_t sent_epoch);
+  void FlushResults();
+  void SayGoodbye(bool include_running);
+  // Carries out a stop request; true once the loop may end.
+  bool StopIfRequested(int stop);
+  // False when the poll failed (the turn is skipped).
+  bool WaitForTraffic();
 
-  auto send = [&](const wire::Envelope& e) {
-    if (!sock) return;
-    const std::string bytes = Encode(e);
+  Session& session_;
+  State& s_;
+  const SessionOptions& options_;
+  const std::string& who_;
+
+  zmq::context_t ctx_{1};
+  std::unique_ptr<zmq::socket_t> sock_;
+  std::map<std::string, std::shared_ptr<const Setup>> setups_;  // by hash
+  std::map<std::string, std::vector<Waiting>> waiting_;           // by setup hash
+  std::map<std::string, Clock::time_point> asked_;                // setup requests in flight
+  std::deque<Unacked> unacked_;
+  uint64_t epoch_ = 0;  // bumped by every Hello
+  milliseconds backoff_ = kReconnectInitial;
+  Clock::time_point last_heard_ = Clock::now(), last_sent_ = Clock::now();
+  bool goodbye_sent_ = false;
+};
+
+void Session::Loop() { Link(*this).Run(); }
+
+void Session::Link::Run() {
+  Connect();
+  while (!StopIfRequested(session_.stop_.load())) {
+    if (!WaitForTraffic()) continue;
+    SendHeartbeatIfSilent();
+    RetrySetupRequests();
+    if (Clock::now() - last_heard_ > kLiveness && session_.stop_.load() == 0) BackOff();
+  }
+  if (sock_) {
+    sock_->set(zmq::sockopt::linger, static_cast<int>(kGoodbyeLinger.count()));
+    sock_.reset();
+  }
+}
+
+void Session::Link::Connect() {
+  sock_ = std::make_unique<zmq::socket_t>(ctx_, zmq::socket_type::dealer);
+  sock_->set(zmq::sockopt::linger, 0);
+  sock_->set(zmq::sockopt::maxmsgsize, kTransportMaxMessageBytes);
+  sock_->set(zmq::sockopt::rcvhwm, kWorkerQueueLimit);
+  sock_->set(zmq::sockopt::sndhwm, kWorkerQueueLimit);
+  if (!options_.server_public_key.empty()) {
+    sock_->set(zmq::sockopt::curve_serverkey, options_.server_public_key);
+    sock_->set(zmq::sockopt::curve_publickey, options_.public_key);
+    sock_->set(zmq::sockopt::curve_secretkey, options_.secret_key);
+  }
+  sock_->connect(options_.endpoint);
+  last_heard_ = Clock::now();
+  SendHello();
+}
+
+void Session::Link::Send(const wire::Envelope& e) {
+  if (!sock_) return;
+  const std::string bytes = Encode(e);
+  try {
+    sock_->send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+    last_sent_ = Clock::now();
+  } catch (const zmq::error_t& err) {
+    spdlog::warn("{}: send failed: {}", who_, err.what());
+  }
+}
+
+// Hello starts a new epoch: every item held now (queued, running, waiting for its setup) is
+// counted by it, and the credit offered is the capacity not held.
+void Session::Link::SendHello() {
+  std::lock_guard lock(s_.mu);
+  ++epoch_;
+  size_t held = s_.inbox.size() + (s_.running ? 1 : 0);
+  for (auto& h : s_.inbox) h.epoch = epoch_;
+  if (s_.running) s_.running->epoch = epoch_;
+  for (auto& [hash, list] : waiting_) {
+    held += list.size();
+    for (auto& w : list) w.epoch = epoch_;
+  }
+  const bool stopping = session_.stop_.load() > 0;
+  wire::Envelope e;
+  wire::Hello* h = e.mutable_hello();
+  h->set_name(options_.name);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  h->set_host(host);
+  h->set_pid(static_cast<uint32_t>(getpid()));
+  h->set_cores(std::thread::hardware_concurrency());
+  h->set_build_id(options_.build_id);
+  h->set_credit(stopping || held >= options_.capacity
+                    ? 0
+                    : static_cast<uint32_t>(options_.capacity - held));
+  Send(e);
+}
+
+void Session::Link::SendHeartbeatIfSilent() {
+  if (Clock::now() - last_sent_ < kHeartbeatInterval) return;
+  wire::Envelope hb;
+  hb.mutable_heartbeat();
+  Send(hb);
+}
+
+// The master has been silent for kLiveness: close the socket, wait the back-off (doubling up to
+// kReconnectMax, staying responsive to a stop request), connect and say hello again.
+void Session::Link::BackOff() {
+  spdlog::warn("{}: no word from master at {} for {} ms; reconnecting in {} ms", who_,
+               options_.endpoint, kLiveness.count(), backoff_.count());
+  sock_.reset();
+  const auto wake_at = Clock::now() + backoff_;
+  while (Clock::now() < wake_at && session_.stop_.load() == 0) {
+    zmq::pollitem_t w[] = {{nullptr, session_.wake_fd_, ZMQ_POLLIN, 0}};
+    auto left = std::chrono::duration_cast<milliseconds>(wake_at - Clock::now());
     try {
-      sock->send(zmq::buffer(bytes), zmq::send_flags::dontwait);
-      last_sent = Clock::now();
-    } catch (const zmq::error_t& err) {
-      spdlog::warn("{}: send failed: {}", who, err.what());
+      zmq::poll(w, 1, std::max(milliseconds(1), left));
+    } catch (const zmq::error_t&) {
     }
-  };
-
-  auto send_hello = [&] {
-    std::lock_guard lock(s.mu);
-    ++epoch;
-    size_t held = s.inbox.size() + (s.running ? 1 : 0);
-    for (auto& h : s.inbox) h.epoch = epoch;
-    if (s.running) s.running->epoch = epoch;
-    for (auto& [hash, list] : waiting) {
-      held += list.size();
-      for (auto& w : list) w.epoch = epoch;
+    if (w[0].revents & ZMQ_POLLIN) {
+      uint64_t n;
+      (void)!read(session_.wake_fd_, &n, sizeof n);
+      // Results finished meanwhile wait for the master in unacked, sent after its Welcome.
+      for (auto& [r, item_epoch] : TakeOutbox()) Remember(ResultEnvelope(r, 0).result(), 0);
     }
-    const bool stopping = stop_.load() > 0;
-    wire::Envelope e;
-    wire::Hello* h = e.mutable_hello();
-    h->set_name(options_.name);
-    char host[256] = {};
-    gethostname(host, sizeof host - 1);
-    h->set_host(host);
-    h->set_pid(static_cast<uint32_t>(getpid()));
-    h->set_cores(std::thread::hardware_concurrency());
-    h->set_build_id(options_.build_id);
-    h->set_credit(stopping || held >= options_.capacity
-                      ? 0
-                      : static_cast<uint32_t>(options_.capacity - held));
-    welcomed = false;
-    send(e);
-  };
+  }
+  backoff_ = std::min(backoff_ * 2, kReconnectMax);
+  session_.reconnects_.fetch_add(1);
+  Connect();
+}
 
-  auto connect = [&] {
-    sock = std::make_unique<zmq::socket_t>(ctx, zmq::socket_type::dealer);
-    sock->set(zmq::sockopt::linger, 0);
-    sock->set(zmq::sockopt::maxmsgsize, kTransportMaxMessageBytes);
-    sock->set(zmq::sockopt::rcvhwm, 100000);
-    sock->set(zmq::sockopt::sndhwm, 100000);
-    if (!options_.server_public_key.empty()) {
-      sock->set(zmq::sockopt::curve_serverkey, options_.server_public_key);
-      sock->set(zmq::sockopt::curve_publickey, options_.public_key);
-      sock->set(zmq::sockopt::curve_secretkey, options_.secret_key);
-    }
-    sock->connect(options_.endpoint);
-    last_heard = Clock::now();
-    send_hello();
-  };
+// Polls the socket and the wake-up eventfd until the next heartbeat is due (at most 250 ms),
+// then sends finished results and handles what the master sent.
+bool Session::Link::WaitForTraffic() {
+  const auto until_heartbeat = kHeartbeatInterval - (Clock::now() - last_sent_);
+  long timeout =
+      std::max<long>(1, std::chrono::duration_cast<milliseconds>(until_heartbeat).count());
+  timeout = std::min<long>(timeout, 250);
+  zmq::pollitem_t items[] = {{sock_ ? sock_->handle() : nullptr, 0, ZMQ_POLLIN, 0},
+                             {nullptr, session_.wake_fd_, ZMQ_POLLIN, 0}};
+  try {
+    zmq::poll(items, 2, milliseconds(timeout));
+  } catch (const zmq::error_t& err) {
+    if (err.num() != EINTR) spdlog::warn("{}: poll: {}", who_, err.what());
+    return false;
+  }
+  if (items[1].revents & ZMQ_POLLIN) {
+    uint64_t n;
+    (void)!read(session_.wake_fd_, &n, sizeof n);
+  }
+  FlushResults();
+  if (items[0].revents & ZMQ_POLLIN) {
+    Receive();
+    FlushResults();
+  }
+  return true;
+}
 
-  auto result_envelope = [](const JobResult& r, uint32_t credit) {
-    wire::Envelope e;
-    wire::Result* m = e.mutable_result();
-    *m->mutable_key() = r.key;
-    m->set_attempt(r.attempt);
-    m->set_fitness(r.fitness);
-    m->set_aborted(r.aborted);
-    m->set_abort_reason(r.abort_reason);
-    m->set_steps(r.steps);
-    m->set_sim_seconds(r.sim_seconds);
-    m->set_wall_seconds(r.wall_seconds);
-    m->set_error(r.error);
-    m->set_credit(credit);
-    return e;
-  };
-
-  // Items this worker returns instead of finishing (queued ones; the running one on abandon).
-  auto goodbye = [&](bool include_running) {
-    wire::Envelope e;
-    wire::Goodbye* g = e.mutable_goodbye();
-    std::lock_guard lock(s.mu);
-    for (auto& h : s.inbox) *g->add_returned() = h.job.key;
-    s.inbox.clear();
-    for (auto& [hash, list] : waiting)
-      for (auto& w : list) *g->add_returned() = w.work.key();
-    waiting.clear();
-    if (include_running && s.running) *g->add_returned() = s.running->job.key;
-    send(e);
-    goodbye_sent = true;
-  };
-
-  auto flush_outbox = [&] {
-    std::deque<std::pair<JobResult, uint64_t>> ready;
-    {
-      std::lock_guard lock(s.mu);
-      ready.swap(s.outbox);
-    }
-    const bool stopping = stop_.load() > 0;
-    for (auto& [r, item_epoch] : ready) {
-      // Credit comes back only for items the current hello counted as held.
-      const uint32_t credit = !stopping && item_epoch == epoch ? 1 : 0;
-      wire::Envelope e = result_envelope(r, credit);
-      send(e);
-      results_sent_.fetch_add(1);
-      unacked.push_back({e.result(), epoch});
-      if (unacked.size() > kMaxUnacked) unacked.pop_front();
-    }
-  };
-
-  auto deliver = [&](wire::Work work, uint64_t item_epoch, std::shared_ptr<const Setup> setup) {
-    Job job;
-    job.key = work.key();
-    job.attempt = work.attempt();
-    job.genome.assign(work.genome().begin(), work.genome().end());
-    job.setup = std::move(setup);
-    job.episode_seed = work.episode_seed();
-    {
-      std::lock_guard lock(s.mu);
-      s.inbox.push_back({std::move(job), item_epoch});
-    }
-    s.cv.notify_one();
-  };
-
-  auto handle = [&](const wire::Envelope& e) {
-    switch (e.body_case()) {
-      case wire::Envelope::kWelcome: {
-        welcomed = true;
-        backoff = kReconnectInitial;
-        spdlog::info("{}: attached to {} (master {})", who, options_.endpoint,
-                     e.welcome().build_id());
-        // Results the master may never have seen: resend without credit.
-        for (Unacked& u : unacked) {
-          if (u.sent_epoch == epoch) continue;
-          wire::Envelope r;
-          *r.mutable_result() = u.result;
-          r.mutable_result()->set_credit(0);
-          send(r);
-          u.sent_epoch = epoch;
-        }
-        break;
+void Session::Link::Receive() {
+  for (int k = 0; k < kMaxReadsPerTurn; ++k) {
+    zmq::message_t msg;
+    if (!sock_->recv(msg, zmq::recv_flags::dontwait)) break;
+    last_heard_ = Clock::now();
+    if (msg.more()) {
+      // Drain the rest of a multi-frame message: it is not ours.
+      zmq::message_t rest;
+      while (msg.more() && sock_->recv(rest, zmq::recv_flags::dontwait) && rest.more()) {
       }
-      case wire::Envelope::kRehello:
-        if (stop_.load() == 0) {
-          spdlog::info("{}: master does not know this worker; saying hello again", who);
-          send_hello();
-        }
-        break;
-      case wire::Envelope::kWork: {
-        const wire::Work& w = e.work();
-        auto it = setups.find(w.setup_hash());
-        if (it != setups.end()) {
-          deliver(w, epoch, it->second);
-        } else {
-          waiting[w.setup_hash()].push_back({w, epoch});
-          auto a = asked.find(w.setup_hash());
-          if (a == asked.end() || Clock::now() - a->second > kSetupRetry) {
-            wire::Envelope req;
-            req.mutable_setup_request()->set_hash(w.setup_hash());
-            send(req);
-            asked[w.setup_hash()] = Clock::now();
-          }
-        }
-        break;
-      }
-      case wire::Envelope::kSetupReply: {
-        const std::string& hash = e.setup_reply().hash();
-        auto list = waiting.find(hash);
-        asked.erase(hash);
-        std::shared_ptr<const Setup> setup;
-        std::string error;
-        if (e.setup_reply().text().empty()) {
-          error = "the master does not know setup " + hash;
-        } else {
-          auto parsed = ParseSetupText(e.setup_reply().text(), "setup " + hash);
-          if (parsed.ok()) {
-            setup = std::make_shared<const Setup>(std::move(*parsed));
-            if (SetupHash(*setup) != hash)
-              spdlog::warn("{}: setup {} hashes to {} here (different build?)", who, hash,
-                           SetupHash(*setup));
-            setups[hash] = setup;
-          } else {
-            error = parsed.error().message;
-          }
-        }
-        if (list == waiting.end()) break;
-        std::vector<Waiting> items = std::move(list->second);
-        waiting.erase(list);
-        for (Waiting& w : items) {
-          if (setup) {
-            deliver(w.work, w.epoch, setup);
-            continue;
-          }
-          // Report instead of silently dropping: the master counts the attempt, re-queues.
-          spdlog::error("{}: cannot use setup {}: {}", who, hash, error);
-          JobResult r;
-          r.key = w.work.key();
-          r.attempt = w.work.attempt();
-          r.error = error;
-          std::lock_guard lock(s.mu);
-          s.outbox.emplace_back(std::move(r), w.epoch);
-        }
-        break;
-      }
-      case wire::Envelope::kAck:
-        for (const wire::ItemKey& k : e.ack().keys()) {
-          for (auto it = unacked.begin(); it != unacked.end(); ++it) {
-            if (SameKey(it->result.key(), k)) {
-              unacked.erase(it);
-              break;
-            }
-          }
-        }
-        break;
-      case wire::Envelope::kReject:
-        spdlog::error("{}: master rejected us: {} (master protocol {}, ours {})", who,
-                      e.reject().reason(), e.reject().master_version(), kProtocolVersion);
-        backoff = kReconnectMax;
-        last_heard = Clock::now() - kLiveness - milliseconds(1);  // reconnect, slowly
-        break;
-      case wire::Envelope::kHeartbeat:
-        break;
-      default:
-        spdlog::warn("{}: unexpected message {} from master dropped", who,
-                     static_cast<int>(e.body_case()));
-    }
-  };
-
-  connect();
-  while (true) {
-    const int stop = stop_.load();
-    // --- Stopping. ---
-    if (stop == 2 && !goodbye_sent) {
-      flush_outbox();
-      goodbye(true);
-      bool busy;
-      {
-        std::lock_guard lock(s.mu);
-        busy = s.running.has_value() && !s.eval_done;
-        s.closing = true;
-      }
-      s.cv.notify_all();
-      if (busy) {
-        // The episode cannot be interrupted; leave without unwinding under it.
-        sock->set(zmq::sockopt::linger, static_cast<int>(kGoodbyeLinger.count()));
-        sock.reset();
-        ctx.close();
-        spdlog::info("{}: abandoned the running episode; exiting", who);
-        std::_Exit(0);
-      }
-    }
-    if (stop >= 1) {
-      bool eval_done;
-      {
-        std::lock_guard lock(s.mu);
-        s.closing = true;
-        eval_done = s.eval_done;
-      }
-      s.cv.notify_all();
-      if (eval_done) {
-        flush_outbox();
-        if (!goodbye_sent) goodbye(false);
-        break;
-      }
-    }
-
-    // --- Wait for the master, for results, or for the next heartbeat. ---
-    const auto now = Clock::now();
-    auto until_heartbeat = kHeartbeatInterval - (now - last_sent);
-    long timeout = std::max<long>(
-        1, std::chrono::duration_cast<milliseconds>(until_heartbeat).count());
-    timeout = std::min<long>(timeout, 250);
-    zmq::pollitem_t items[] = {{sock ? sock->handle() : nullptr, 0, ZMQ_POLLIN, 0},
-                               {nullptr, wake_fd_, ZMQ_POLLIN, 0}};
-    try {
-      zmq::poll(items, 2, milliseconds(timeout));
-    } catch (const zmq::error_t& err) {
-      if (err.num() != EINTR) spdlog::warn("{}: poll: {}", who, err.what());
+      spdlog::warn("{}: multi-frame message from master dropped", who_);
       continue;
     }
-    if (items[1].revents & ZMQ_POLLIN) {
-      uint64_t n;
-      (void)!read(wake_fd_, &n, sizeof n);
+    auto e = Decode(msg.data(), msg.size());
+    if (!e.ok()) {
+      spdlog::warn("{}: message from master dropped: {}", who_, e.error().message);
+      continue;
     }
-    flush_outbox();
-    if (items[0].revents & ZMQ_POLLIN) {
-      for (int k = 0; k < 1000; ++k) {
-        zmq::message_t msg;
-        if (!sock->recv(msg, zmq::recv_flags::dontwait)) break;
-        last_heard = Clock::now();
-        if (msg.more()) {
-          // Drain the rest of a multi-frame message: it is not ours.
-          zmq::message_t rest;
-          while (msg.more() && sock->recv(rest, zmq::recv_flags::dontwait) && rest.more()) {
-          }
-          spdlog::warn("{}: multi-frame message from master dropped", who);
-          continue;
-        }
-        auto e = Decode(msg.data(), msg.size());
-        if (!e.ok()) {
-          spdlog::warn("{}: message from master dropped: {}", who, e.error().message);
-          continue;
-        }
-        handle(*e);
-      }
-      flush_outbox();
-    }
+    Handle(*e);
+  }
+}
 
-    // --- Heartbeat, setup retries, liveness. ---
-    const auto t = Clock::now();
-    if (t - last_sent >= kHeartbeatInterval) {
-      wire::Envelope hb;
-      hb.mutable_heartbeat();
-      send(hb);
-    }
-    for (auto& [hash, when] : asked) {
-      if (t - when > kSetupRetry) {
-        wire::Envelope req;
-        req.mutable_setup_request()->set_hash(hash);
-        send(req);
-        when = t;
-      }
-    }
-    if (t - last_heard > kLiveness && stop_.load() == 0) {
-      spdlog::warn("{}: no word from master at {} for {} ms; reconnecting in {} ms", who,
-                   options_.endpoint, kLiveness.count(), backoff.count());
-      sock.reset();
-      // Sleep the back-off, but stay responsive to a stop request.
-      const auto wake_at = Clock::now() + backoff;
-      while (Clock::now() < wake_at && stop_.load() == 0) {
-        zmq::pollitem_t w[] = {{nullptr, wake_fd_, ZMQ_POLLIN, 0}};
-        auto left = std::chrono::duration_cast<milliseconds>(wake_at - Clock::now());
-        try {
-          zmq::poll(w, 1, std::max(milliseconds(1), left));
-        } catch (const zmq::error_t&) {
-        }
-        if (w[0].revents & ZMQ_POLLIN) {
-          uint64_t n;
-          (void)!read(wake_fd_, &n, sizeof n);
-          // Finished episodes wait in the outbox (and go to unacked) until we are back.
-          std::deque<std::pair<JobResult, uint64_t>> ready;
-          {
-            std::lock_guard lock(s.mu);
-            ready.swap(s.outbox);
-          }
-          for (auto& [r, item_epoch] : ready) {
-            unacked.push_back({result_envelope(r, 0).result(), 0});
-            if (unacked.size() > kMaxUnacked) unacked.pop_front();
-          }
-        }
-      }
-      backoff = std::min(backoff * 2, kReconnectMax);
-      reconnects_.fetch_add(1);
-      connect();
+void Session::Link::Handle(const wire::Envelope& e) {
+  switch (e.body_case()) {
+    case wire::Envelope::kWelcome: return OnWelcome(e.welcome());
+    case wire::Envelope::kRehello: return OnRehello();
+    case wire::Envelope::kWork: return OnWork(e.work());
+    case wire::Envelope::kSetupReply: return OnSetupReply(e.setup_reply());
+    case wire::Envelope::kAck: return OnAck(e.ack());
+    case wire::Envelope::kReject: return OnReject(e.reject());
+    case wire::Envelope::kHeartbeat: return;  // hearing anything is the heartbeat
+    default:
+      spdlog::warn("{}: unexpected message {} from master dropped", who_,
+                   static_cast<int>(e.body_case()));
+  }
+}
+
+// Session accepted: results the master may never have seen go again, without credit (this
+// epoch's Hello already offered their slots).
+void Session::Link::OnWelcome(const wire::Welcome& welcome) {
+  backoff_ = kReconnectInitial;
+  spdlog::info("{}: attached to {} (master {})", who_, options_.endpoint, welcome.build_id());
+  for (Unacked& u : unacked_) {
+    if (u.sent_epoch == epoch_) continue;
+    wire::Envelope r;
+    *r.mutable_result() = u.result;
+    r.mutable_result()->set_credit(0);
+    Send(r);
+    u.sent_epoch = epoch_;
+  }
+}
+
+void Session::Link::OnRehello() {
+  if (session_.stop_.load() != 0) return;
+  spdlog::info("{}: master does not know this worker; saying hello again", who_);
+  SendHello();
+}
+
+void Session::Link::OnWork(const wire::Work& work) {
+  auto it = setups_.find(work.setup_hash());
+  if (it != setups_.end()) return Deliver(work, epoch_, it->second);
+  waiting_[work.setup_hash()].push_back({work, epoch_});
+  auto a = asked_.find(work.setup_hash());
+  if (a == asked_.end() || Clock::now() - a->second > kSetupRetry) RequestSetup(work.setup_hash());
+}
+
+// The setup of waiting work (or an unasked one, cached all the same). Work whose setup cannot
+// be used becomes an error result instead of being dropped: the master counts the attempt.
+void Session::Link::OnSetupReply(const wire::SetupReply& reply) {
+  const std::string& hash = reply.hash();
+  asked_.erase(hash);
+  std::shared_ptr<const Setup> setup;
+  std::string error;
+  if (reply.text().empty()) {
+    error = "the master does not know setup " + hash;
+  } else {
+    auto parsed = ParseSetupText(reply.text(), "setup " + hash);
+    if (parsed.ok()) {
+      setup = std::make_shared<const Setup>(std::move(*parsed));
+      if (SetupHash(*setup) != hash)
+        spdlog::warn("{}: setup {} hashes to {} here (different build?)", who_, hash,
+                     SetupHash(*setup));
+      setups_[hash] = setup;
+    } else {
+      error = parsed.error().message;
     }
   }
-  if (sock) {
-    sock->set(zmq::sockopt::linger, static_cast<int>(kGoodbyeLinger.count()));
-    sock.reset();
+  auto list = waiting_.find(hash);
+  if (list == waiting_.end()) return;
+  std::vector<Waiting> items = std::move(list->second);
+  waiting_.erase(list);
+  for (Waiting& w : items) {
+    if (setup) {
+      Deliver(w.work, w.epoch, setup);
+      continue;
+    }
+    spdlog::error("{}: cannot use setup {}: {}", who_, hash, error);
+    JobResult r;
+    r.key = w.work.key();
+    r.attempt = w.work.attempt();
+    r.error = error;
+    std::lock_guard lock(s_.mu);
+    s_.outbox.emplace_back(std::move(r), w.epoch);
   }
-  (void)welcomed;
+}
+
+void Session::Link::OnAck(const wire::Ack& ack) {
+  for (const wire::ItemKey& k : ack.keys()) {
+    for (auto it = unacked_.begin(); it != unacked_.end(); ++it) {
+      if (SameKey(it->result.key(), k)) {
+        unacked_.erase(it);
+        break;
+      }
+    }
+  }
+}
+
+void Session::Link::OnReject(const wire::Reject& reject) {
+  spdlog::error("{}: master rejected us: {} (master protocol {}, ours {})", who_,
+                reject.reason(), reject.master_version(), kProtocolVersion);
+  backoff_ = kReconnectMax;
+  last_heard_ = Clock::now() - kLiveness - milliseconds(1);  // reconnect, slowly
+}
+
+void Session::Link::RequestSetup(const std::string& hash) {
+  wire::Envelope req;
+  req.mutable_setup_request()->set_hash(hash);
+  Send(req);
+  asked_[hash] = Clock::now();
+}
+
+// A request or its reply lost (e.g. on a reconnect) must not leave work waiting forever.
+void Session::Link::RetrySetupRequests() {
+  const auto now = Clock::now();
+  for (auto& [hash, when] : asked_) {
+    if (now - when <= kSetupRetry) continue;
+    wire::Envelope req;
+    req.mutable_setup_request()->set_hash(hash);
+    Send(req);
+    when = now;
+  }
+}
+
+void Session::Link::Deliver(const wire::Work& work, uint64_t epoch,
+                            std::shared_ptr<const Setup> setup) {
+  Job job;
+  job.key = work.key();
+  job.attempt = work.attempt();
+  job.genome.assign(work.genome().begin(), work.genome().end());
+  job.setup = std::move(setup);
+  job.episode_seed = work.episode_seed();
+  {
+    std::lock_guard lock(s_.mu);
+    s_.inbox.push_back({std::move(job), epoch});
+  }
+  s_.cv.notify_one();
+}
+
+Session::Link::Outbox Session::Link::TakeOutbox() {
+  Outbox ready;
+  std::lock_guard lock(s_.mu);
+  ready.swap(s_.outbox);
+  return ready;
+}
+
+void Session::Link::Remember(wire::Result result, uint64_t sent_epoch) {
+  unacked_.push_back({std::move(result), sent_epoch});
+  if (unacked_.size() > kMaxUnacked) unacked_.pop_front();
+}
+
+// Finished results to the master. Credit comes back only for items the current Hello counted
+// as held; a result from an earlier epoch was already offered again by the newer Hello.
+void Session::Link::FlushResults() {
+  const bool stopping = session_.stop_.load() > 0;
+  for (auto& [r, item_epoch] : TakeOutbox()) {
+    const uint32_t credit = !stopping && item_epoch == epoch_ ? 1 : 0;
+    wire::Envelope e = ResultEnvelope(r, credit);
+    Send(e);
+    session_.results_sent_.fetch_add(1);
+    Remember(e.result(), epoch_);
+  }
+}
+
+// Goodbye returns the items this worker will not finish: queued ones, those waiting for a
+// setup, and on abandon the running one.
+void Session::Link::SayGoodbye(bool include_running) {
+  wire::Envelope e;
+  wire::Goodbye* g = e.mutable_goodbye();
+  std::lock_guard lock(s_.mu);
+  for (auto& h : s_.inbox) *g->add_returned() = h.job.key;
+  s_.inbox.clear();
+  for (auto& [hash, list] : waiting_)
+    for (auto& w : list) *g->add_returned() = w.work.key();
+  waiting_.clear();
+  if (include_running && s_.running) *g->add_returned() = s_.running->job.key;
+  Send(e);
+  goodbye_sent_ = true;
+}
+
+// stop 1 (drain): Next() hands out nothing more; once the episode thread has left, the last
+// results and Goodbye go out. stop 2 (abandon): Goodbye returns the running item too, and a
+// process whose episode is still running exits at once (an episode cannot be interrupted).
+bool Session::Link::StopIfRequested(int stop) {
+  if (stop == 2 && !goodbye_sent_) {
+    FlushResults();
+    SayGoodbye(true);
+    bool busy;
+    {
+      std::lock_guard lock(s_.mu);
+      busy = s_.running.has_value() && !s_.eval_done;
+      s_.closing = true;
+    }
+    s_.cv.notify_all();
+    if (busy) {
+      sock_->set(zmq::sockopt::linger, static_cast<int>(kGoodbyeLinger.count()));
+      sock_.reset();
+      ctx_.close();
+      spdlog::info("{}: abandoned the running episode; exiting", who_);
+      std::_Exit(0);
+    }
+  }
+  if (stop == 0) return false;
+  bool eval_done;
+  {
+    std::lock_guard lock(s_.mu);
+    s_.closing = true;
+    eval_done = s_.eval_done;
+  }
+  s_.cv.notify_all();
+  if (!eval_done) return false;
+  FlushResults();
+  if (!goodbye_sent_) SayGoodbye(false);
+  return true;
 }
 
 }  // namespace simloid::net

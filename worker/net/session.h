@@ -4,8 +4,9 @@
 //   std::optional<JobResult> result;
 //   while (auto job = session.Next(result)) result = Evaluate(*job);
 //
-// Session owns a socket thread: hello, credit, heartbeats, setup fetch by hash, resending
-// unacknowledged results, reconnect with back-off. Episodes run on the caller's thread, so a
+// Session owns a socket thread (Session::Link in session.cc, one method per message of
+// proto/PROTOCOL.md): hello, credit, heartbeats, setup fetch by hash, resending unacknowledged
+// results, reconnect with back-off. Episodes run on the caller's thread, so a
 // long episode never silences the heartbeat, and ODE (global state) stays on one thread.
 //
 // Thread rules: Next() from one thread only; RequestStop() from anywhere, including a signal
@@ -76,7 +77,8 @@ class Session {
   uint64_t reconnects() const { return reconnects_.load(); }
 
  private:
-  struct State;
+  struct State;  // shared by the caller's thread and the socket thread
+  class Link;    // the socket thread's side of the protocol
   void Loop();
 
   SessionOptions options_;
