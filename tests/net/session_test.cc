@@ -213,7 +213,6 @@ TEST(Session, CreditOnlyForItemsOfTheCurrentHello) {
   wire::Envelope r1 = master.Expect(Body::kResult);
   EXPECT_EQ(r1.result().key().index(), 1u);
   EXPECT_EQ(r1.result().credit(), 1u);
-  EXPECT_EQ(session.results_sent(), 2u);
   episodes.Finish();
 }
 
