@@ -27,6 +27,12 @@ inline constexpr uint64_t kSeedPurposeRestart = 5;    // CMA-ES: a restart's mea
 // Rough floor obstacles (worker/sim) when rough_seed is 0: drawn from the episode seed, so each
 // episode seed meets its own floor.
 inline constexpr uint64_t kSeedPurposeRoughFloor = 6;
+inline constexpr uint64_t kSeedPurposeWorld = 7;      // a randomized world's draws (index = field)
+inline constexpr uint64_t kSeedPurposeSensorNoise = 8;  // a randomized world's readout noise
+inline constexpr uint64_t kSeedPurposeEvaluation = 9; // episode k >= 1 of a genome's K (setup.evaluation)
+// `evo-worker robustness` trials: a purpose evolution never uses, so its worlds never occur in
+// a run (DeriveSeed mixes the purpose in last).
+inline constexpr uint64_t kSeedPurposeRobustness = 10;
 
 // The episode seed of every individual of `generation`. The index is deliberately not part of
 // it: all individuals of a generation meet the same episode, so truncation selection compares

@@ -282,6 +282,29 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
   if (s.evolution().init().type() == Init::RUN_BEST && s.evolution().init().run().empty())
     out.push_back({"evolution.init.run", "a run name or number when init.type is RUN_BEST", "\"\""});
   CollectAlgorithmViolations(s, out);
+  // Randomization ranges: every Interval that is set must have min <= max.
+  if (s.has_randomization()) {
+    const pb::Message& r = s.randomization();
+    const pb::Descriptor* d = r.GetDescriptor();
+    for (int i = 0; i < d->field_count(); ++i) {
+      const pb::FieldDescriptor* f = d->field(i);
+      if (f->is_repeated() || f->message_type() != Interval::descriptor()) continue;
+      if (!r.GetReflection()->HasField(r, f)) continue;
+      const auto& range = static_cast<const Interval&>(r.GetReflection()->GetMessage(r, f));
+      if (!(range.min() <= range.max()))
+        out.push_back({"randomization." + f->name() + ".min",
+                       "at most randomization." + f->name() + ".max (" + FormatNumber(range.max()) + ")",
+                       FormatNumber(range.min())});
+    }
+    for (double step : s.randomization().step_seconds())
+      if (!(step >= 0.005 && step <= 0.02))
+        out.push_back({"randomization.step_seconds", "steps in [0.005, 0.02] (§3.4.5)",
+                       FormatNumber(step)});
+  }
+  if (s.evaluation().aggregate() == Evaluation::AGGREGATE_UNSPECIFIED)
+    out.push_back({"evaluation.aggregate", "MEAN, MIN or QUANTILE", "AGGREGATE_UNSPECIFIED"});
+  if (s.servo().model() == ServoModel::MODEL_UNSPECIFIED)
+    out.push_back({"servo.model", "IDEAL or AX12", "MODEL_UNSPECIFIED"});
   if (s.controller().neural().coupling() == NeuralParams::COUPLING_UNSPECIFIED)
     out.push_back({"controller.neural.coupling", "NONE, HARMONIC or FOOT_CONTACT",
                    "COUPLING_UNSPECIFIED"});

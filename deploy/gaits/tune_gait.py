@@ -6,7 +6,10 @@ The pattern has 12 parameters (frequency, lateral sway, leg lift, stride, crouch
 swing, ...) that design() writes as the 51 genes of deploy/setups/a1-sine-n2.pbtxt. A separable
 CMA-ES searches them; every candidate is played by `evo-worker eval` as it is and as NOISY copies
 with Gaussian noise on every gene (the same noise for all candidates of a generation), and scores
-the mean distance, a fall or a stray from the line costing 1 m less the time it lasted. A gait
+the mean distance, a fall or a stray from the line costing 1 m less the time it lasted. With
+--suite it is played instead in --trials randomized worlds of that robustness suite (`evo-worker
+robustness`, the same worlds for a whole generation), a trial that aborts costing 1 m, and
+in the setup's own fixed world, each half of the score. A gait
 that only walks on one exact trajectory scores badly, so what comes out does not hinge on the
 last bit of a sine.
 
@@ -75,20 +78,43 @@ def write_genome(path, genes, comment=""):
         f.write("\n".join("%.17g" % g for g in genes) + "\n")
 
 
-def play(args, genes):
+def play(args, genes, world_seed=None):
+    """Score of one genome: with --suite the mean over `--trials` randomized worlds of
+    `evo-worker robustness` (world_seed picks them, the same for a whole generation), a trial
+    that aborts costing 1 m; without, one `evo-worker eval` episode."""
     fd, path = tempfile.mkstemp(suffix=".genome")
     os.close(fd)
     try:
         write_genome(path, genes)
-        out = subprocess.run([args.worker, "eval", "--setup", args.setup, "--set",
-                              "task.episode_seconds=%g" % args.seconds, "--genome", path, "--json"],
-                             capture_output=True, text=True)
+        if args.suite:
+            cmd = [args.worker, "robustness", "--setup", args.setup, "--set",
+                   "task.episode_seconds=%g" % args.seconds, "--set", "seed=%d" % world_seed,
+                   "--suite", args.suite, "--trials", str(args.trials), "--genome", path, "--json"]
+        else:
+            cmd = [args.worker, "eval", "--setup", args.setup, "--set",
+                   "task.episode_seconds=%g" % args.seconds, "--genome", path, "--json"]
+        out = subprocess.run(cmd, capture_output=True, text=True)
     finally:
         os.unlink(path)
     if out.returncode != 0:
-        raise SystemExit("evo-worker eval failed: " + out.stderr.strip())
+        raise SystemExit("evo-worker failed: " + out.stderr.strip())
     r = json.loads(out.stdout)
+    if args.suite:
+        return sum(f - (1.0 if why else 0.0)
+                   for f, why in zip(r["fitness"], r["abort_reasons"])) / len(r["fitness"])
     return r["fitness"] - (1.0 - 0.05 * r["sim_seconds"] if r["aborted"] else 0.0)
+
+
+def play_both(args, genes, world_seed):
+    """--suite: half the randomized worlds' mean, half the setup's own fixed world (the one
+    the README command and the shipped-gait test play)."""
+    suite = play(args, genes, world_seed)
+    saved, args.suite = args.suite, None
+    try:
+        fixed = play(args, genes)
+    finally:
+        args.suite = saved
+    return 0.5 * suite + 0.5 * fixed
 
 
 def clamp(genes):
@@ -149,6 +175,9 @@ def main():
     ap.add_argument("--noisy", type=int, default=4, help="noisy copies per candidate")
     ap.add_argument("--start", help="JSON file with a 'pattern' list to start from")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--suite", help="robustness suite: score candidates in its randomized worlds "
+                    "(evo-worker robustness) instead of gene-noise copies")
+    ap.add_argument("--trials", type=int, default=6, help="worlds per candidate with --suite")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", required=True, help="genome file for the best pattern")
     args = ap.parse_args()
@@ -162,8 +191,14 @@ def main():
         noise = [[args.noise * rng.gauss(0, 1) for _ in range(len(design(start)))]
                  for _ in range(args.noisy)]
 
+        # Common random numbers: the whole generation meets the same worlds, new ones each
+        # generation, and never the seed-1 worlds `robustness` reports on by default.
+        world_seed = 1000 + args.seed * 100000 + generation
+
         def score(pattern):
             genes = design(pattern)
+            if args.suite:
+                return play_both(args, genes, world_seed)
             variants = [genes] + [clamp([g + e for g, e in zip(genes, n)]) for n in noise]
             return sum(play(args, v) for v in variants) / len(variants)
 

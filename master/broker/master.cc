@@ -837,6 +837,7 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   rec.sim_seconds = r.sim_seconds();
   rec.wall_seconds = r.wall_seconds();
   rec.finished_at = store::UnixNow();
+  rec.episode_fitness.assign(r.episode_fitness().begin(), r.episode_fitness().end());
   Write(store_->UpdateIndividualResult(run.record.id, run.generation, rec));
   ++batch_results_;
   ++run.record.evaluations;
@@ -1050,7 +1051,9 @@ void Master::SendWork(Peer& peer, LiveRun& run, uint32_t index) {
   ++ind.dispatches;
   ++ind.live_leases;
   const auto now = Clock::now();
-  const double wall_limit = run.setup.task().wall_limit_seconds();
+  // One item is the genome's evaluation.episodes episodes, each capped by the wall limit.
+  const double wall_limit = run.setup.task().wall_limit_seconds() *
+                            std::max(1u, run.setup.evaluation().episodes());
   // Items queued at the worker wait for the ones before them.
   const auto lease_length =
       duration_cast<milliseconds>(duration<double>(wall_limit) + kLeaseGrace) *

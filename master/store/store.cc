@@ -117,6 +117,11 @@ ALTER TABLE runs ADD COLUMN algorithm TEXT NOT NULL DEFAULT 'GA';
 ALTER TABLE runs ADD COLUMN sigma REAL;
 ALTER TABLE runs ADD COLUMN restarts INTEGER NOT NULL DEFAULT 0;
 )sql",
+    // 4: robust fitness (issue 7): each of a genome's K episode fitnesses, little-endian
+    // float64 like the genome; NULL for one episode.
+    R"sql(
+ALTER TABLE individuals ADD COLUMN episode_fitness BLOB;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -631,10 +636,13 @@ Status Store::UpdateIndividualResult(int64_t run, uint64_t generation,
                                      const IndividualRecord& i) {
   SIMLOID_PREPARE(q, "UPDATE individuals SET status=?, fitness=?, attempts=?, worker=?, "
                      "build_id=?, abort_reason=?, steps=?, sim_seconds=?, wall_seconds=?, "
-                     "finished_at=? WHERE run_id=? AND generation=? AND idx=?");
+                     "finished_at=?, episode_fitness=? WHERE run_id=? AND generation=? AND idx=?");
   q.Text(StateName(i.status)).Real(i.fitness).Int(i.attempts).OptText(i.worker)
       .OptText(i.build_id).OptText(i.abort_reason).Int(AsInt(i.steps)).Real(i.sim_seconds)
-      .Real(i.wall_seconds).Real(i.finished_at).Int(run).Int(AsInt(generation)).Int(i.index);
+      .Real(i.wall_seconds).Real(i.finished_at);
+  const std::string episodes = EncodeGenome(i.episode_fitness);
+  if (i.episode_fitness.empty()) q.Null(); else q.Blob(episodes);
+  q.Int(run).Int(AsInt(generation)).Int(i.index);
   if (q.Step() != SQLITE_DONE) return SqlError("record result");
   if (sqlite3_changes(db_) != 1) return MakeError(path_ + ": result for a missing individual");
   return Status::Ok();
@@ -768,7 +776,7 @@ Result<RunRecord> Store::FindRun(const std::string& key) {
 Result<std::vector<IndividualRecord>> Store::Individuals(int64_t run, uint64_t generation) {
   SIMLOID_PREPARE(q, "SELECT idx, genome, status, fitness, origin, parent_a, parent_b, mutated, "
                      "episode_seed, attempts, worker, build_id, abort_reason, steps, "
-                     "sim_seconds, wall_seconds, finished_at FROM individuals "
+                     "sim_seconds, wall_seconds, finished_at, episode_fitness FROM individuals "
                      "WHERE run_id=? AND generation=? ORDER BY idx");
   q.Int(run).Int(AsInt(generation));
   std::vector<IndividualRecord> out;
@@ -794,6 +802,7 @@ Result<std::vector<IndividualRecord>> Store::Individuals(int64_t run, uint64_t g
     i.sim_seconds = q.ColReal(14);
     i.wall_seconds = q.ColReal(15);
     i.finished_at = q.ColOptReal(16);
+    if (!q.IsNull(17)) i.episode_fitness = q.ColGenome(17);
     out.push_back(std::move(i));
   }
   if (rc != SQLITE_DONE) return SqlError("read individuals");

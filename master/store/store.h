@@ -30,8 +30,9 @@ struct sqlite3_stmt;
 namespace simloid::store {
 
 // Schema history (SCHEMA.md): 1 = first layout; 2 = status aggregates in runs; 3 = optimizer
-// state per generation, algorithm, sigma and restarts.
-inline constexpr int kSchemaVersion = 3;
+// state per generation, algorithm, sigma and restarts; 4 = each episode's fitness
+// of a genome's K (individuals.episode_fitness).
+inline constexpr int kSchemaVersion = 4;
 // PRAGMA application_id: "SiMo". Marks the file as ours for `file(1)` and for Open().
 inline constexpr int32_t kApplicationId = 0x53694d6f;
 
@@ -100,6 +101,9 @@ struct IndividualRecord {
   uint64_t steps = 0;
   double sim_seconds = 0, wall_seconds = 0;
   std::optional<double> finished_at;
+  // setup.evaluation.episodes > 1: each episode's fitness, `fitness` being their aggregate
+  // (schema 4); empty for one episode and for survivors.
+  std::vector<double> episode_fitness;
 };
 
 struct WorkerRecord {

@@ -97,6 +97,32 @@ TEST_F(SetupLoaderTest, OverridesApplyInOrderAndAreChecked) {
   EXPECT_NE(r.error().message.find("simulation.step_seconds"), std::string::npos);
 }
 
+// Issue 7: a range with min > max, K = 0 and a quantile outside [0, 1] name file:line.
+TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
+  auto bad_range = Write("range_order.pbtxt",
+                         "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
+  auto s = LoadSetup({bad_range, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(bad_range + ":2:14"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("randomization.floor_mu.min"), std::string::npos)
+      << s.error().message;
+  auto k0 = Write("k0.pbtxt", "evaluation {\n  episodes: 0\n}\n");
+  s = LoadSetup({k0, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(k0 + ":2:3"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("evaluation.episodes"), std::string::npos) << s.error().message;
+  auto q = Write("q.pbtxt", "evaluation {\n  aggregate: QUANTILE\n  quantile: 1.5\n}\n");
+  s = LoadSetup({q, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(q + ":3:3"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("[0, 1]"), std::string::npos) << s.error().message;
+  // A good section loads, and the shipped suite is valid.
+  auto good = Write("good.pbtxt", "randomization { floor_mu { min: 0.5 max: 0.9 } floor_types: [FLAT, ROUGH] }\n");
+  EXPECT_TRUE(LoadSetup({good, {}}).ok());
+  auto suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/suites/standard.pbtxt", {}});
+  EXPECT_TRUE(suite.ok()) << (suite.ok() ? "" : suite.error().message);
+}
+
 TEST_F(SetupLoaderTest, CrossFieldRules) {
   auto r = LoadSetup({"", {"evolution.selection=60"}});
   ASSERT_FALSE(r.ok());

@@ -2,7 +2,9 @@
 // abort rule triggered by a setup built to trigger it.
 #include "worker/episode/episode.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -14,6 +16,7 @@
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
+#include "worker/sim/randomization.h"
 
 namespace simloid {
 namespace {
@@ -187,6 +190,195 @@ TEST(EpisodeTest, LeavingTheCircleAborts) {
   EXPECT_TRUE(r->aborted);
   EXPECT_EQ(r->abort_reason, "left_circle");
   EXPECT_GT(r->steps, 1u);
+}
+
+// --- issue 7: honest start, randomized worlds, robust fitness ------------------------------
+
+// The robot rests on the floor at t = 0 and nothing kicks it: no joint faster than 1 rad/s in
+// the first 0.1 s of stand, at either step size, and the soles sink less than 1 mm.
+TEST(EpisodeTest, StartsRestingWithoutAKick) {
+  for (const char* step : {"simulation.step_seconds=0.01", "simulation.step_seconds=0.02"}) {
+    simloid::Setup setup = Load("stand.pbtxt", {step, "task.episode_seconds=1", "servo.model=AX12"});
+    std::ostringstream trace;
+    auto r = RunEpisode(setup, {}, 1, {&trace});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    std::istringstream in(trace.str());
+    std::string header, line;
+    std::getline(in, header);
+    std::vector<std::string> names;
+    for (size_t a = 0, b; a <= header.size(); a = b + 1) {
+      b = header.find(',', a);
+      if (b == std::string::npos) b = header.size();
+      names.push_back(header.substr(a, b - a));
+    }
+    std::vector<double> prev;
+    double prev_t = 0, fastest = 0;
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      for (size_t a = 0, b; a <= line.size(); a = b + 1) {
+        b = line.find(',', a);
+        if (b == std::string::npos) b = line.size();
+        row.push_back(std::strtod(line.substr(a, b - a).c_str(), nullptr));
+      }
+      if (row[0] > 0.1 + 1e-9) break;
+      if (!prev.empty() && row[0] > prev_t) {
+        for (size_t c = 0; c < names.size(); ++c)
+          if (names[c].size() > 6 && names[c].substr(names[c].size() - 6) == ".angle")
+            fastest = std::max(fastest, std::abs(row[c] - prev[c]) / (row[0] - prev_t));
+      }
+      prev = row;
+      prev_t = row[0];
+    }
+    EXPECT_LT(fastest, 1.0) << step;
+  }
+  // Penetration: the lowest sole face at t = 0 and after the first steps.
+  auto model = sim::LoadRobotModel(std::string(SIMLOID_SOURCE_DIR) + "/worker/models/bioloid.urdf");
+  ASSERT_TRUE(model.ok());
+  simloid::Setup setup = Load("stand.pbtxt", {"servo.model=AX12"});
+  auto w = sim::World::Create(setup, *model, 1);
+  ASSERT_TRUE(w.ok());
+  for (int i = 0; i < 50; ++i) {
+    // The feet midpoint is the soles' centre, 4.5 mm above their bottom face.
+    EXPECT_GT((*w)->feet_midpoint().z() - 0.0045, -0.001) << "step " << i;
+    (*w)->Step();
+  }
+}
+
+// A limp robot (torque 0) collapses during the init phase; scored from t = 0, that is a fall.
+TEST(EpisodeTest, LimpRobotFallsInStand) {
+  simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=5", "servo.torque_register=0",
+                                              "servo.model=AX12", "task.score_after_init=false"});
+  auto r = RunEpisode(setup, {}, 1);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->aborted);
+  EXPECT_EQ(r->abort_reason, "fell");
+  EXPECT_LT(r->fitness, 1.0);
+}
+
+// Old results replay: IDEAL with the first scoring rules gives the shipped gait's 2006-model
+// figure to the bit (measured before issue 7: 2.0078169688512664 m).
+TEST(EpisodeTest, IdealServoReplaysOldResults) {
+  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "servo.model=IDEAL",
+                                                   "task.score_after_init=true"});
+  const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome";
+  auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine", genome_path);
+  ASSERT_TRUE(genome.ok()) << genome.error().message;
+  auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->fitness, 2.0078169688512664);
+}
+
+simloid::Setup Randomized(std::vector<std::string> more = {}) {
+  std::vector<std::string> o = {"task.episode_seconds=2", "servo.model=AX12"};
+  o.insert(o.end(), more.begin(), more.end());
+  simloid::Setup s = Load("a1-sine-n2.pbtxt", o);
+  auto suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/suites/standard.pbtxt", {}});
+  EXPECT_TRUE(suite.ok());
+  if (suite.ok()) *s.mutable_randomization() = suite->randomization();
+  return s;
+}
+
+TEST(Randomization, DeterministicPerSeedAndVariesBetweenSeeds) {
+  simloid::Setup setup = Randomized();
+  auto genome = BusyGenome(setup);
+  std::ostringstream ta, tb, tc;
+  auto a = RunEpisode(setup, genome, 101, {&ta});
+  auto b = RunEpisode(setup, genome, 101, {&tb});
+  auto c = RunEpisode(setup, genome, 102, {&tc});
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_EQ(Bits(a->fitness), Bits(b->fitness));
+  EXPECT_EQ(ta.str(), tb.str());
+  EXPECT_NE(ta.str(), tc.str());
+  // Every drawn quantity differs between two seeds.
+  const int servos = 19, links = 28;
+  sim::WorldDraw d1 = sim::DrawWorld(setup, 101, servos, links);
+  sim::WorldDraw d2 = sim::DrawWorld(setup, 102, servos, links);
+  sim::WorldDraw d1again = sim::DrawWorld(setup, 101, servos, links);
+  EXPECT_EQ(d1.setup.SerializeAsString(), d1again.setup.SerializeAsString());
+  EXPECT_EQ(d1.variation.stall_scale, d1again.variation.stall_scale);
+  EXPECT_NE(d1.setup.servo().ax12().supply_voltage_v(), d2.setup.servo().ax12().supply_voltage_v());
+  EXPECT_NE(d1.setup.simulation().floor().mu(), d2.setup.simulation().floor().mu());
+  EXPECT_NE(d1.variation.stall_scale, d2.variation.stall_scale);
+  EXPECT_NE(d1.variation.speed_scale, d2.variation.speed_scale);
+  EXPECT_NE(d1.variation.backlash_rad, d2.variation.backlash_rad);
+  EXPECT_NE(d1.variation.link_mass_scale, d2.variation.link_mass_scale);
+  EXPECT_NE(d1.variation.initial_pose_offset_rad, d2.variation.initial_pose_offset_rad);
+  EXPECT_NE(d1.noise.accelerometer_sigma, d2.noise.accelerometer_sigma);
+  EXPECT_NE(d1.noise.seed, d2.noise.seed);
+  for (double v : d1.variation.stall_scale) {
+    EXPECT_GE(v, 0.85);
+    EXPECT_LE(v, 1.05);
+  }
+  // Without a randomization section the world is the setup's.
+  simloid::Setup fixed = Load("a1-sine-n2.pbtxt");
+  sim::WorldDraw none = sim::DrawWorld(fixed, 101, servos, links);
+  EXPECT_EQ(none.setup.SerializeAsString(), fixed.SerializeAsString());
+  EXPECT_TRUE(none.variation.stall_scale.empty());
+}
+
+// Common random numbers: with evaluation.episodes K, every individual of a generation meets
+// the same K worlds, and another generation (randomize_episodes) meets others.
+TEST(RobustFitness, IndividualsOfAGenerationMeetTheSameWorlds) {
+  simloid::Setup setup = Randomized({"evaluation.episodes=3", "evaluation.aggregate=MIN",
+                                     "evolution.randomize_episodes=true"});
+  auto genome = BusyGenome(setup);
+  const uint64_t gen4 = EpisodeSeed(setup.seed(), true, 4), gen5 = EpisodeSeed(setup.seed(), true, 5);
+  auto a = EvaluateGenome(setup, genome, gen4);
+  auto b = EvaluateGenome(setup, genome, gen4);
+  auto c = EvaluateGenome(setup, genome, gen5);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  ASSERT_EQ(a->episodes.size(), 3u);
+  std::vector<double> f;
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(Bits(a->episodes[k].fitness), Bits(b->episodes[k].fitness));
+    // Episode k is the single episode at the k-th derived seed: the world follows the seed
+    // only, so any individual given this generation's seed plays these worlds.
+    auto single = RunEpisode(setup, genome, EvaluationEpisodeSeed(gen4, static_cast<uint32_t>(k)));
+    ASSERT_TRUE(single.ok());
+    EXPECT_EQ(Bits(single->fitness), Bits(a->episodes[k].fitness));
+    f.push_back(a->episodes[k].fitness);
+  }
+  EXPECT_EQ(EvaluationEpisodeSeed(gen4, 0), gen4);
+  EXPECT_NE(EvaluationEpisodeSeed(gen4, 1), EvaluationEpisodeSeed(gen5, 1));
+  EXPECT_EQ(a->aggregate.fitness, *std::min_element(f.begin(), f.end()));
+  EXPECT_NE(Bits(a->episodes[1].fitness), Bits(c->episodes[1].fitness));
+  Evaluation e;
+  e.set_aggregate(Evaluation::QUANTILE);
+  e.set_quantile(0.5);
+  EXPECT_EQ(AggregateFitness(e, {3, 1, 2}), 2.0);
+  e.set_quantile(0.25);
+  EXPECT_EQ(AggregateFitness(e, {4, 1, 2, 3, 5}), 2.0);
+  e.set_aggregate(Evaluation::MEAN);
+  EXPECT_EQ(AggregateFitness(e, {1, 2, 6}), 3.0);
+}
+
+json::Value RunJson(const std::string& cmd) {
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  char buf[4096];
+  size_t n;
+  while (p && (n = fread(buf, 1, sizeof buf, p.get())) > 0) out.append(buf, n);
+  auto v = json::Parse(out);
+  EXPECT_TRUE(v.ok()) << cmd << "\n" << out;
+  return v.ok() ? *v : json::Value();
+}
+
+TEST(Robustness, JsonReportsQuantilesAndAborts) {
+  const std::string src = SIMLOID_SOURCE_DIR;
+  json::Value r = RunJson(std::string(EVO_WORKER_PATH) + " robustness --json --setup " + src +
+                          "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
+                          " --suite " + src + "/deploy/suites/standard.pbtxt");
+  for (const char* key : {"trials", "mean", "min", "max", "q10", "q50", "q90", "no_abort_fraction",
+                          "aborts", "fitness", "abort_reasons", "build_id"})
+    EXPECT_NE(r.find(key), nullptr) << key;
+  ASSERT_NE(r.find("fitness"), nullptr);
+  EXPECT_EQ(r.find("fitness")->as_array().size(), 3u);
+  EXPECT_EQ(r.find("trials")->as_number(), 3);
+  EXPECT_LE(r.find("min")->as_number(), r.find("q50")->as_number());
+  // A bad suite is bad input.
+  const std::string bad = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
+                          "/deploy/setups/a1-sine-n2.pbtxt --suite /no/such/suite.pbtxt > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
 TEST(EpisodeTest, WrongGenomeSizeIsAnError) {

@@ -99,6 +99,7 @@ TEST_F(StoreTest, NewDatabaseRoundTripsBitForBit) {
     i.fitness = 0.30000000000000004;
     i.worker = "w/1";
     i.attempts = 2;
+    i.episode_fitness = {0.1, -0.0, 2.5};  // robust fitness: each of K episodes (schema 4)
     ASSERT_TRUE((*s)->UpdateIndividualResult(run, 0, i).ok());
     ASSERT_TRUE((*s)->Commit().ok());
   }
@@ -118,6 +119,9 @@ TEST_F(StoreTest, NewDatabaseRoundTripsBitForBit) {
   EXPECT_EQ(*i.fitness, 0.30000000000000004);
   EXPECT_EQ(i.episode_seed, UINT64_MAX);
   EXPECT_EQ(i.attempts, 2u);
+  ASSERT_EQ(i.episode_fitness.size(), 3u);
+  EXPECT_EQ(i.episode_fitness[2], 2.5);
+  EXPECT_TRUE(std::signbit(i.episode_fitness[1]));
   EXPECT_FALSE((*s)->Begin().ok());  // read-only
 }
 

@@ -147,8 +147,8 @@ Trace Drive(World& w, int servo, double target, int steps) {
   return tr;
 }
 
-TEST(ServoModel, NinetyDegreeStepIsSpeedLimitedWithoutOvershoot) {
-  const simloid::Setup setup = DefaultSetup();
+TEST(IdealServo, NinetyDegreeStepIsSpeedLimitedWithoutOvershoot) {
+  const simloid::Setup setup = With({"servo.model=IDEAL"});
   auto w = Make(setup, kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int turn = w->servo_index("turn");
@@ -173,8 +173,8 @@ TEST(ServoModel, NinetyDegreeStepIsSpeedLimitedWithoutOvershoot) {
   EXPECT_NEAR(w->present_speed_rad_s(turn), 0, 0.05);
 }
 
-TEST(ServoModel, LiftsAgainstGravityAndReportsLoad) {
-  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+TEST(IdealServo, LiftsAgainstGravityAndReportsLoad) {
+  auto w = Make(With({"servo.model=IDEAL"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int lift = w->servo_index("lift");
   // Positive lift angles lower the arm (+x towards -z about +y); hold it at -0.3 rad, raised.
@@ -185,8 +185,8 @@ TEST(ServoModel, LiftsAgainstGravityAndReportsLoad) {
   EXPECT_NEAR(w->present_load(lift), expected, 0.2 * std::abs(expected));
 }
 
-TEST(ServoModel, CommandsPastAStopStayWithinIt) {
-  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+TEST(IdealServo, CommandsPastAStopStayWithinIt) {
+  auto w = Make(With({"servo.model=IDEAL"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int lift = w->servo_index("lift"), turn = w->servo_index("turn");
   std::vector<double> targets(w->num_servos(), 0.0);
@@ -213,8 +213,8 @@ TEST(ServoModel, CommandsPastAStopStayWithinIt) {
   EXPECT_EQ(w->present_load(lift), 0.0);
 }
 
-TEST(ServoModel, TargetUnitsAndTorqueRegisters) {
-  auto w = Make(DefaultSetup(), kData + "servo_rig.urdf");
+TEST(IdealServo, TargetUnitsAndTorqueRegisters) {
+  auto w = Make(With({"servo.model=IDEAL"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int turn = w->servo_index("turn");
   w->SetTargetUnits(turn, 512 + 100);
@@ -226,13 +226,130 @@ TEST(ServoModel, TargetUnitsAndTorqueRegisters) {
   EXPECT_EQ(w->motor_torque_limit(turn), 0.0);
 }
 
-TEST(ServoModel, BacklashDeadBandLeavesAnError) {
-  auto w = Make(With({"servo.backlash_rad=0.1"}), kData + "servo_rig.urdf");
+TEST(IdealServo, BacklashDeadBandLeavesAnError) {
+  auto w = Make(With({"servo.model=IDEAL", "servo.backlash_rad=0.1"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int turn = w->servo_index("turn");
   const Trace tr = Drive(*w, turn, 0.5, 200);
   // The motor stops once the error is inside half the play.
   EXPECT_NEAR(tr.angle.back(), 0.45, 0.5 * kDeg);
+}
+
+// --- the AX12 servo model on the rig (docs/servo.md) ----------------------------------------
+
+// Speed of `servo` at every step while driving towards a far target.
+std::vector<double> SpeedsTowards(World& w, int servo, double target, int steps) {
+  std::vector<double> targets(w.num_servos(), 0.0);
+  targets[servo] = target;
+  w.SetTargets(targets);
+  std::vector<double> speed;
+  for (int i = 0; i < steps; ++i) {
+    w.Step();
+    speed.push_back(w.present_speed_rad_s(servo));
+  }
+  return speed;
+}
+
+// The turn arm's own inertia about its axis: 4.3e-5 + 0.05 kg * (5 cm)^2 (servo_rig.urdf).
+constexpr double kTurnArmInertia = 4.3e-5 + 0.05 * 0.05 * 0.05;
+
+TEST(Ax12Servo, TorqueFallsLinearlyWithSpeedAndNeverExceedsNoLoadSpeed) {
+  // No friction, and a large rotor so the run-up spans many steps: the joint then carries
+  // J = arm + rotor * ratio^2 and the only torque on it is the motor's.
+  const simloid::Setup setup = With({"servo.model=AX12", "servo.friction_nm_per_rad_s=0", "servo.ax12.rotor_inertia_kgm2=1e-6",
+                            "servo.ax12.backlash_rad=0"});
+  auto w = Make(setup, kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int turn = w->servo_index("turn");
+  const double stall = 16.5 * 0.0980665, no_load = (std::numbers::pi / 3) / 0.196;  // 10 V
+  const double inertia = kTurnArmInertia + 1e-6 * 254 * 254;
+  const double h = setup.simulation().step_seconds();
+  const std::vector<double> v = SpeedsTowards(*w, turn, 2.4, 60);  // 1.6 rad in 0.6 s: before the stop
+  double prev = 0;
+  bool checked = false;
+  for (size_t i = 0; i < v.size(); ++i) {
+    EXPECT_LE(v[i], no_load) << "step " << i;
+    // The torque the motion shows: J * dv/dt over the step ending at v[i].
+    const double torque = inertia * (v[i] - prev) / h;
+    if (!checked && v[i] >= no_load / 2) {
+      // Torque at half the no-load speed is half the stall torque (within 5 %; the crossing
+      // step's speed is a little past one half, the line predicts its torque).
+      EXPECT_NEAR(torque, stall * (1 - v[i] / no_load), 0.05 * stall / 2);
+      EXPECT_NEAR(torque, stall / 2, 0.05 * stall / 2 + stall * (v[i] - no_load / 2) / no_load);
+      EXPECT_TRUE(w->torque_saturated(turn));
+      checked = true;
+    }
+    prev = v[i];
+  }
+  EXPECT_TRUE(checked) << "never reached half the no-load speed";
+}
+
+TEST(Ax12Servo, LoadedJointDeflectsByTheComplianceSlope) {
+  // The lift arm held horizontal: 50 g at 5 cm load it with 0.0245 N·m. A low torque limit
+  // (register 200) makes the slope soft enough to measure: full torque 32 units past the
+  // one-unit margin, starting from the punch.
+  const simloid::Setup setup = With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0"});
+  auto w = Make(setup, kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int lift = w->servo_index("lift");
+  std::vector<double> targets(w->num_servos(), 0.0);
+  w->SetTargets(targets);
+  for (int i = 0; i < 300; ++i) w->Step();
+  const double limit = 16.5 * 0.0980665 * 200 / 1023;
+  EXPECT_NEAR(w->motor_torque_limit(lift), limit, 1e-12);
+  const double punch = limit * 32 / 1023;
+  const double k = (limit - punch) / (32 * kAx12RadPerUnit);
+  const double angle = w->angle_rad(lift);
+  const double load = 0.05 * 9.81 * 0.05 * std::cos(angle);
+  // Gravity pulls the arm's +x end down: positive angles (lift_arm rotates about +y).
+  const double expected = kAx12RadPerUnit + (load - punch) / k;
+  EXPECT_GT(angle, 0);
+  EXPECT_NEAR(angle, expected, 0.1 * expected);
+  EXPECT_NEAR(w->present_speed_rad_s(lift), 0, 1e-3);
+
+  // Backlash adds half its width to the deflection: the gears engage only past the play.
+  auto loose = Make(With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0.04"}),
+                    kData + "servo_rig.urdf");
+  ASSERT_TRUE(loose);
+  loose->SetTargets(targets);
+  for (int i = 0; i < 300; ++i) loose->Step();
+  EXPECT_NEAR(loose->angle_rad(lift) - angle, 0.02, 0.1 * 0.02);
+}
+
+TEST(Ax12Servo, BacklashIsADeadBandAroundTheTarget) {
+  // The unloaded turn arm stops inside the dead band (margin + half the backlash) and stays.
+  auto w = Make(With({"servo.model=AX12", "servo.ax12.backlash_rad=0.1"}), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int turn = w->servo_index("turn");
+  const Trace tr = Drive(*w, turn, 0.5, 300);
+  const double band = 0.05 + kAx12RadPerUnit;
+  EXPECT_LT(tr.angle.back(), 0.5 - band + 0.01);
+  EXPECT_GT(tr.angle.back(), 0.5 - band - 0.03);
+  EXPECT_NEAR(w->present_speed_rad_s(turn), 0, 1e-3);
+  EXPECT_NEAR(w->motor_torque(turn), 0.0, 1e-6);  // only the motor's braking of a resting arm
+}
+
+TEST(Ax12Servo, SupplyVoltageSetsStallTorque) {
+  auto at12 = Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=12"}), kData + "servo_rig.urdf");
+  auto at7 = Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=7"}), kData + "servo_rig.urdf");
+  ASSERT_TRUE(at12 && at7);
+  EXPECT_NEAR(at12->motor_torque_limit(0), 1.5, 1e-12);                // e-Manual, 12 V
+  EXPECT_NEAR(at7->motor_torque_limit(0), 12.0 * 0.0980665, 1e-12);     // manual, 7 V
+}
+
+TEST(Ax12Servo, LimpServoFallsOnItsStop) {
+  auto w = Make(With({"servo.model=AX12"}), kData + "servo_rig.urdf");
+  ASSERT_TRUE(w);
+  const int lift = w->servo_index("lift");
+  w->SetTorqueRegisters(lift, 1023, 0);
+  std::vector<double> targets(w->num_servos(), 0.0);
+  w->SetTargets(targets);
+  for (int i = 0; i < 200; ++i) {
+    w->Step();
+    EXPECT_LE(w->angle_rad(lift), 0.5 + 2 * kDeg);
+  }
+  EXPECT_NEAR(w->angle_rad(lift), 0.5, 0.01);
+  EXPECT_EQ(w->present_load(lift), 0.0);
 }
 
 TEST(Accelerometers, BoardFeelsGravityAlongItsAxis) {

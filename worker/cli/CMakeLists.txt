@@ -9,6 +9,7 @@ add_executable(evo-worker
   export_keyframes_cmd.cc
   genome_cmd.cc
   robot_cmd.cc
+  robustness_cmd.cc
   serve_cmd.cc
   view_cmd.cc
   worker_mode.cc

@@ -72,7 +72,22 @@ int RunEval(const EvalOptions& o) {
   // fitness `evo-ctl best` reports is replayed bit for bit.
   const uint64_t episode_seed =
       o.episode_seed.value_or(EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
-  auto result = RunEpisode(*setup, *genome, episode_seed, options);
+  // setup.evaluation.episodes > 1: the genome's fitness is the aggregate over K worlds, as a
+  // run stores it; a trace then shows episode 0.
+  std::vector<double> episode_fitness;
+  Result<EpisodeResult> result = MakeError("");
+  if (setup->evaluation().episodes() > 1) {
+    auto all = EvaluateGenome(*setup, *genome, episode_seed);
+    if (!all) {
+      std::fprintf(stderr, "error: %s\n", all.error().message.c_str());
+      return 2;
+    }
+    if (options.trace != nullptr) (void)RunEpisode(*setup, *genome, episode_seed, options);
+    for (const auto& e : all->episodes) episode_fitness.push_back(e.fitness);
+    result = all->aggregate;
+  } else {
+    result = RunEpisode(*setup, *genome, episode_seed, options);
+  }
   if (!result) {
     std::fprintf(stderr, "error: %s\n", result.error().message.c_str());
     return 2;
@@ -97,6 +112,16 @@ int RunEval(const EvalOptions& o) {
     v.set("wall_seconds", result->wall_seconds);
     v.set("steps_per_second", steps_per_second);
     v.set("real_time_factor", real_time_factor);
+    v.set("peak_power_w", result->peak_power_w);
+    v.set("energy_j", result->energy_j);
+    v.set("cost_of_transport", result->cost_of_transport);  // null when it did not move
+    v.set("torque_saturation", result->torque_saturation);
+    v.set("task_fitness", result->task_fitness);
+    if (!episode_fitness.empty()) {
+      json::Array all;
+      for (double f : episode_fitness) all.emplace_back(f);
+      v.set("episode_fitness", all);
+    }
     v.set("setup", setup->name());
     v.set("episode_seed", std::to_string(episode_seed));  // a string: 64 bits do not fit a double
     v.set("build_id", build::kBuildId);
@@ -109,6 +134,12 @@ int RunEval(const EvalOptions& o) {
     std::printf("steps          %llu\n", static_cast<unsigned long long>(result->steps));
     std::printf("aborted        %s%s%s\n", result->aborted ? "yes (" : "no",
                 result->abort_reason.c_str(), result->aborted ? ")" : "");
+    std::printf("peak power     %.3f W\n", result->peak_power_w);
+    std::printf("energy         %.3f J (cost of transport %.3f)\n", result->energy_j,
+                result->cost_of_transport);
+    std::printf("at torque cap  %.1f %% of servo-steps\n", 100 * result->torque_saturation);
+    for (size_t k = 0; k < episode_fitness.size(); ++k)
+      std::printf("episode %-6zu %.17g\n", k, episode_fitness[k]);
     std::printf("wall seconds   %.3f\n", result->wall_seconds);
     std::printf("steps/second   %.0f (real-time factor %.1f)\n", steps_per_second,
                 real_time_factor);

@@ -82,15 +82,19 @@ JobResult Evaluate(const Job& job, std::chrono::milliseconds test_delay) {
   r.attempt = job.attempt;
   const auto t0 = Clock::now();
   if (test_delay.count() > 0) std::this_thread::sleep_for(test_delay);
-  auto episode = RunEpisode(*job.setup, job.genome, job.episode_seed);
-  if (!episode.ok()) {
-    r.error = episode.error().message;
+  // One work item = one genome's K episodes (setup.evaluation; PROTOCOL.md "Robust fitness").
+  auto evaluation = EvaluateGenome(*job.setup, job.genome, job.episode_seed);
+  if (!evaluation.ok()) {
+    r.error = evaluation.error().message;
   } else {
-    r.fitness = episode->fitness;
-    r.aborted = episode->aborted;
-    r.abort_reason = episode->abort_reason;
-    r.steps = episode->steps;
-    r.sim_seconds = episode->sim_seconds;
+    const EpisodeResult& episode = evaluation->aggregate;
+    r.fitness = episode.fitness;
+    r.aborted = episode.aborted;
+    r.abort_reason = episode.abort_reason;
+    r.steps = episode.steps;
+    r.sim_seconds = episode.sim_seconds;
+    if (evaluation->episodes.size() > 1)
+      for (const auto& e : evaluation->episodes) r.episode_fitness.push_back(e.fitness);
   }
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;

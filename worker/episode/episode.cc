@@ -1,15 +1,20 @@
 #include "worker/episode/episode.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <ostream>
 
+#include "common/rng.h"
+#include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode_runner.h"
 #include "worker/episode/replay.h"
+#include "worker/robot/ax12.h"
 #include "worker/tasks/task_registry.h"
 
 namespace simloid {
@@ -67,8 +72,13 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   auto model = RobotModelForSetup(setup);
   if (!model) return model.error();
   r->model_ = *model;
-  auto world = sim::World::Create(setup, r->model_, episode_seed);
+  // Randomized worlds (setup.randomization): this episode's draw, a function of its seed.
+  sim::WorldDraw draw = sim::DrawWorld(setup, episode_seed, static_cast<int>(r->model_->servos().size()),
+                                       static_cast<int>(r->model_->links().size()));
+  r->setup_ = draw.setup;
+  auto world = sim::World::Create(draw.setup, r->model_, episode_seed, draw.variation);
   if (!world) return world.error();
+  r->noise_ = draw.noise;
   r->world_ = std::move(*world);
   auto controller = make_controller(*r->world_);
   if (!controller) return controller.error();
@@ -77,7 +87,7 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   if (!task) return task.error();
   r->task_ = std::move(*task);
 
-  r->step_seconds_ = setup.simulation().step_seconds();
+  r->step_seconds_ = draw.setup.simulation().step_seconds();
   r->init_steps_ = StepsIn(setup.task().init_seconds(), r->step_seconds_);
   r->total_steps_ = r->init_steps_ + StepsIn(setup.task().episode_seconds(), r->step_seconds_);
   double period = r->controller_->update_period_seconds();
@@ -90,6 +100,12 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   r->start_pose_.assign(n, 0.0);
   r->targets_.assign(n, 0.0);
   r->positions_.assign(n, 0.0);
+  r->init_offset_ = draw.variation.initial_pose_offset_rad;
+  r->init_offset_.resize(n, 0.0);
+  r->score_after_init_ = setup.task().score_after_init();
+  r->energy_penalty_ = setup.task().energy_penalty_per_j();
+  for (const auto& link : r->model_->links()) r->weight_n_ += link.mass;
+  r->weight_n_ *= setup.simulation().gravity();
   r->wall_start_ = std::chrono::steady_clock::now();
   return r;
 }
@@ -100,11 +116,15 @@ void EpisodeRunner::Start() {
   // The starting pose is the controller's output at t = 0 (§4.2.3, init phase).
   UpdateController();
   start_pose_ = targets_;
-  std::fill(targets_.begin(), targets_.end(), 0.0);
-  if (init_steps_ == 0) {
-    targets_ = start_pose_;
-    task_->Begin(Observe());
-  }
+  targets_ = init_offset_;
+  if (init_steps_ == 0) targets_ = start_pose_;
+  in_flight_.assign(static_cast<size_t>(noise_.latency_steps) + 1, start_pose_);
+  // Honest scoring (issue 7): the fall, line and circle references are the robot as it stands
+  // at t = 0, before the init phase, so a robot that collapses or turns away while blending
+  // into its start pose is scored as such. score_after_init keeps the first rule (references
+  // at the end of the init phase) for results from before it.
+  if (!score_after_init_ || init_steps_ == 0) task_->Begin(Observe());
+  start_feet_ = world_->feet_midpoint();
   world_->SetTargets(targets_);
 }
 
@@ -120,11 +140,24 @@ double EpisodeRunner::controller_time() const {
 const ControllerInputs& EpisodeRunner::controller_inputs() {
   if (inputs_fresh_) return inputs_;
   inputs_fresh_ = true;
-  for (size_t i = 0; i < positions_.size(); ++i)
-    positions_[i] = world_->present_position_rad(static_cast<int>(i));
+  // Readout noise (randomized worlds) is drawn from a stream of (episode noise seed, step), not
+  // from one running stream: a caller that reads the inputs at other steps than the controller
+  // does (evo-worker serve's `sensors`) then sees the same values and changes no later draw.
+  const bool noisy = noise_.angle_sigma_units > 0 || noise_.accelerometer_sigma > 0;
+  Rng noise(noisy ? DeriveSeed(noise_.seed, step_, 0, kSeedPurposeSensorNoise) : 0);
+  for (size_t i = 0; i < positions_.size(); ++i) {
+    int units = world_->present_position_units(static_cast<int>(i));
+    // Whole AX-12 units, as the servo reports.
+    if (noise_.angle_sigma_units > 0)
+      units += static_cast<int>(std::lround(noise_.angle_sigma_units * noise.Normal()));
+    positions_[i] = sim::Ax12UnitsToRad(units);
+  }
   inputs_.time = controller_time();
   inputs_.servo_positions_rad = positions_;
   inputs_.accelerometers = world_->accelerometers();
+  if (noise_.accelerometer_sigma > 0)
+    for (double& a : inputs_.accelerometers)
+      a = std::clamp(a + noise_.accelerometer_sigma * noise.Normal(), -1.0, 1.0);
   inputs_.left_foot_contact = world_->left_foot_contact();
   inputs_.right_foot_contact = world_->right_foot_contact();
   return inputs_;
@@ -142,32 +175,56 @@ TaskObservation EpisodeRunner::Observe() const {
   o.forward_axis = Flat(r.col(0));
   // +y is the robot's left (URDF convention), so its right is -y.
   o.right_axis = Flat(-r.col(1));
+  o.up_axis = r.col(2);
   return o;
+}
+
+// Latency (randomized worlds): the servos get the targets of `latency_steps` steps ago.
+void EpisodeRunner::SendTargets() {
+  if (in_flight_.size() <= 1) {
+    world_->SetTargets(targets_);
+    return;
+  }
+  in_flight_[in_flight_next_] = targets_;
+  in_flight_next_ = (in_flight_next_ + 1) % in_flight_.size();
+  world_->SetTargets(in_flight_[in_flight_next_]);
+}
+
+void EpisodeRunner::AccumulateCost() {
+  for (int i = 0; i < world_->num_servos(); ++i) {
+    const double p = world_->motor_torque(i) * world_->present_speed_rad_s(i);
+    peak_power_ = std::max(peak_power_, p);
+    energy_ += std::abs(p) * step_seconds_;
+    saturated_steps_ += world_->torque_saturated(i) ? 1 : 0;
+  }
+  servo_steps_ += static_cast<uint64_t>(world_->num_servos());
 }
 
 bool EpisodeRunner::Step() {
   if (done_) return false;
   if (!started_) Start();
   if (step_ < init_steps_) {
-    // Blend linearly from the zero pose to the start pose over the init phase.
+    // Blend linearly from the zero pose (plus a randomized world's offset) to the start pose.
     double s = static_cast<double>(step_ + 1) / static_cast<double>(init_steps_);
-    for (size_t i = 0; i < targets_.size(); ++i) targets_[i] = s * start_pose_[i];
+    for (size_t i = 0; i < targets_.size(); ++i)
+      targets_[i] = s * start_pose_[i] + (1 - s) * init_offset_[i];
     world_->SetTargets(targets_);
-  } else if ((step_ - init_steps_) % controller_every_ == 0) {
-    UpdateController();
-    world_->SetTargets(targets_);
+  } else {
+    if ((step_ - init_steps_) % controller_every_ == 0) UpdateController();
+    if (in_flight_.size() > 1 || (step_ - init_steps_) % controller_every_ == 0) SendTargets();
   }
   world_->Step();
   ++step_;
   inputs_fresh_ = false;
+  AccumulateCost();
 
   if (world_->Unstable()) {
     done_ = aborted_ = true;
     abort_reason_ = "unstable";
     return false;
   }
-  if (step_ == init_steps_) task_->Begin(Observe());
-  if (step_ > init_steps_) {
+  if (score_after_init_ && step_ == init_steps_) task_->Begin(Observe());
+  if (!score_after_init_ || step_ > init_steps_) {
     TaskObservation o = Observe();
     fitness_ = task_->Fitness(o);
     if (auto reason = task_->Check(o)) {
@@ -192,7 +249,15 @@ bool EpisodeRunner::Step() {
 
 EpisodeResult EpisodeRunner::result() const {
   EpisodeResult r;
-  r.fitness = fitness_;
+  r.task_fitness = fitness_;
+  r.peak_power_w = peak_power_;
+  r.energy_j = energy_;
+  r.torque_saturation = servo_steps_ ? static_cast<double>(saturated_steps_) / servo_steps_ : 0;
+  const Eigen::Vector3d feet = world_->feet_midpoint() - start_feet_;
+  const double distance = std::hypot(feet.x(), feet.y());
+  r.cost_of_transport = distance >= 1e-3 && weight_n_ > 0 ? energy_ / (weight_n_ * distance)
+                                                          : std::numeric_limits<double>::quiet_NaN();
+  r.fitness = energy_penalty_ > 0 ? fitness_ - energy_penalty_ * energy_ : fitness_;
   r.steps = step_;
   r.sim_seconds = static_cast<double>(step_) * step_seconds_;
   r.aborted = aborted_;
@@ -207,7 +272,9 @@ void EpisodeRunner::WriteTraceHeader(std::ostream& out) const {
   out << ",hip_x,hip_y,hip_z,hip_yaw,feet_x,feet_y";
   auto acc = world_->accelerometers();
   for (size_t i = 0; i < acc.size(); ++i) out << ",accel" << i / 2 << (i % 2 ? ".y" : ".x");
-  out << ",left_contact,right_contact\n";
+  out << ",left_contact,right_contact";
+  for (const auto& name : world_->servo_names()) out << ',' << name << ".torque";
+  out << '\n';
 }
 
 void EpisodeRunner::WriteTraceRow(std::ostream& out) const {
@@ -237,7 +304,12 @@ void EpisodeRunner::WriteTraceRow(std::ostream& out) const {
     out << ',';
     num(a);
   }
-  out << ',' << world_->left_foot_contact() << ',' << world_->right_foot_contact() << '\n';
+  out << ',' << world_->left_foot_contact() << ',' << world_->right_foot_contact();
+  for (int i = 0; i < world_->num_servos(); ++i) {
+    out << ',';
+    num(world_->motor_torque(i));
+  }
+  out << '\n';
 }
 
 Result<EpisodeResult> RunEpisode(const Setup& setup, std::span<const double> genome,
@@ -269,6 +341,59 @@ Result<EpisodeResult> RunEpisode(const Setup& setup, std::span<const double> gen
   if (options.trace != nullptr) r.WriteTraceRow(*options.trace);
   if (options.replay != nullptr) options.replay->Finish(r);
   return r.result();
+}
+
+uint64_t EvaluationEpisodeSeed(uint64_t episode_seed, uint32_t k) {
+  return k == 0 ? episode_seed : DeriveSeed(episode_seed, 0, k, kSeedPurposeEvaluation);
+}
+
+double AggregateFitness(const Evaluation& evaluation, std::vector<double> fitness) {
+  if (fitness.empty()) return 0;
+  switch (evaluation.aggregate()) {
+    case Evaluation::MIN:
+      return *std::min_element(fitness.begin(), fitness.end());
+    case Evaluation::QUANTILE: {
+      std::sort(fitness.begin(), fitness.end());
+      const double pos = std::clamp(evaluation.quantile(), 0.0, 1.0) * static_cast<double>(fitness.size() - 1);
+      const size_t lo = static_cast<size_t>(std::floor(pos));
+      const size_t hi = std::min(lo + 1, fitness.size() - 1);
+      return fitness[lo] + (pos - static_cast<double>(lo)) * (fitness[hi] - fitness[lo]);
+    }
+    default: {
+      // Summed in k order: the same bits however the episodes were run.
+      double sum = 0;
+      for (double f : fitness) sum += f;
+      return sum / static_cast<double>(fitness.size());
+    }
+  }
+}
+
+Result<GenomeEvaluation> EvaluateGenome(const Setup& setup, std::span<const double> genome,
+                                        uint64_t episode_seed) {
+  GenomeEvaluation out;
+  const uint32_t k_total = std::max(1u, setup.evaluation().episodes());
+  std::vector<double> fitness;
+  EpisodeResult& a = out.aggregate;
+  for (uint32_t k = 0; k < k_total; ++k) {
+    auto r = RunEpisode(setup, genome, EvaluationEpisodeSeed(episode_seed, k));
+    if (!r) return r.error();
+    fitness.push_back(r->fitness);
+    a.steps += r->steps;
+    a.sim_seconds += r->sim_seconds;
+    a.wall_seconds += r->wall_seconds;
+    if (r->aborted && !a.aborted) {
+      a.aborted = true;
+      a.abort_reason = r->abort_reason;
+    }
+    a.peak_power_w = std::max(a.peak_power_w, r->peak_power_w);
+    a.energy_j += r->energy_j / k_total;
+    a.cost_of_transport += r->cost_of_transport / k_total;
+    a.torque_saturation += r->torque_saturation / k_total;
+    a.task_fitness += r->task_fitness / k_total;
+    out.episodes.push_back(std::move(*r));
+  }
+  a.fitness = k_total == 1 ? fitness.front() : AggregateFitness(setup.evaluation(), fitness);
+  return out;
 }
 
 }  // namespace simloid

@@ -14,6 +14,7 @@
 #include "proto/setup.pb.h"
 #include "worker/controllers/controller.h"
 #include "worker/episode/episode.h"
+#include "worker/sim/randomization.h"
 #include "worker/sim/world.h"
 #include "worker/tasks/task.h"
 
@@ -73,6 +74,8 @@ class EpisodeRunner {
   EpisodeRunner() = default;
   TaskObservation Observe() const;
   void UpdateController();
+  void SendTargets();
+  void AccumulateCost();
 
   Setup setup_;
   std::shared_ptr<const sim::RobotModel> model_;
@@ -93,6 +96,19 @@ class EpisodeRunner {
   ControllerInputs inputs_;
   bool inputs_fresh_ = false;
   bool started_ = false;
+  // Randomized worlds: where the init blend starts, sensor noise, and the targets in flight
+  // (latency: the servos get what the controller sent this many steps ago).
+  std::vector<double> init_offset_;
+  sim::SensorNoise noise_;
+  std::vector<std::vector<double>> in_flight_;
+  size_t in_flight_next_ = 0;
+  bool score_after_init_ = false;
+  // Cost accumulators (EpisodeResult).
+  double peak_power_ = 0, energy_ = 0;
+  uint64_t saturated_steps_ = 0, servo_steps_ = 0;
+  Eigen::Vector3d start_feet_ = Eigen::Vector3d::Zero();
+  double weight_n_ = 0;
+  double energy_penalty_ = 0;
   bool done_ = false;
   bool aborted_ = false;
   std::string abort_reason_;

@@ -43,6 +43,7 @@ wire::Envelope ResultEnvelope(const JobResult& r, uint32_t credit) {
   m->set_wall_seconds(r.wall_seconds);
   m->set_error(r.error);
   m->set_credit(credit);
+  for (double f : r.episode_fitness) m->add_episode_fitness(f);
   return e;
 }
 

@@ -14,6 +14,7 @@
 #include "common/rng.h"
 #include "common/seeds.h"
 #include "worker/robot/ax12.h"
+#include "worker/sim/randomization.h"
 
 namespace simloid::sim {
 namespace {
@@ -43,6 +44,41 @@ constexpr double kStopMotorFudge = 0.2;
 // row (see ServoControl).
 constexpr double kFrictionEngageLoad = 0.95;
 
+// AX-12 data (shared/reference/bioloid.md §2): stall torque and no-load speed at the supply
+// voltages the manuals rate. 7 V and 10 V: AX-12 manual (2006), 12 kgf·cm, 0.269 s/60° and
+// 16.5 kgf·cm, 0.196 s/60°; 12 V: AX-12A e-Manual, 1.5 N·m, 59 rpm. Linear in between.
+struct Ax12Rating {
+  double volts, stall_nm, no_load_rad_s;
+};
+constexpr double kKgfCm = 0.0980665;  // N·m
+constexpr double kSixtyDegrees = std::numbers::pi / 3;
+constexpr std::array<Ax12Rating, 3> kAx12Ratings{{
+    {7.0, 12.0 * kKgfCm, kSixtyDegrees / 0.269},
+    {10.0, 16.5 * kKgfCm, kSixtyDegrees / 0.196},
+    {12.0, 1.5, 59.0 * 2 * std::numbers::pi / 60},
+}};
+
+Ax12Rating RatingAt(double volts) {
+  const auto& r = kAx12Ratings;
+  volts = std::clamp(volts, r.front().volts, r.back().volts);
+  for (size_t i = 1; i < r.size(); ++i) {
+    if (volts <= r[i].volts) {
+      const double f = (volts - r[i - 1].volts) / (r[i].volts - r[i - 1].volts);
+      return {volts, r[i - 1].stall_nm + f * (r[i].stall_nm - r[i - 1].stall_nm),
+              r[i - 1].no_load_rad_s + f * (r[i].no_load_rad_s - r[i - 1].no_load_rad_s)};
+    }
+  }
+  return r.back();
+}
+
+// Compliance slope register (0..254) -> its effective value: the e-Manual's 7 steps 2..128.
+double EffectiveSlope(double reg) {
+  const int r = std::clamp(static_cast<int>(std::lround(reg)), 0, 254);
+  int v = 2;
+  while (v * 2 <= r && v < 128) v *= 2;
+  return v;
+}
+
 std::once_flag g_ode_init;
 
 Eigen::Vector3d ToEigen(const dReal* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
@@ -66,6 +102,7 @@ struct World::Impl {
   struct ServoRec {
     dJointID hinge = nullptr;
     dJointID friction = nullptr;   // amotor: velocity 0, force bound friction * |omega|
+    dJointID drive = nullptr;      // AX12: the amotor row that carries the whole servo law
     dBodyID child = nullptr;
     double lower = 0, upper = 0;
     double target = 0;
@@ -77,6 +114,16 @@ struct World::Impl {
     double fmax = 0;
     double speed_limit = 0;        // rad/s from the Moving Speed register; 0 = vmax
     bool friction_engaged = false;
+    // AX12 (see Ax12Control): the motor's data, per servo so randomized worlds can vary them.
+    double stall = 0, omega0 = 0;      // N·m and rad/s at full torque registers
+    double reflected_inertia = 0;      // kg·m²: rotor inertia * gear ratio²
+    double dead_band = 0;              // rad: compliance margin + half the backlash
+    double slope_rad = 0;              // rad over which the torque ramps up to the limit
+    double punch = 0;                  // fraction of the torque limit at the margin edge
+    // Last step's motor law tau = law_a - law_b * omega_new.
+    double law_a = 0, law_b = 0;
+    bool saturated = false;
+    double motor_torque = 0;           // after the step
   };
   struct BoardRec {
     int body = -1;
@@ -93,6 +140,8 @@ struct World::Impl {
   double gravity = 9.81;
   double kp = 0, ki = 0, kd = 0, vmax = 0, friction = 0, half_backlash = 0, stall = 0;
   unsigned long ode_rand_state = 0;            // this world's share of ODE's global generator
+  bool ax12 = false;
+  WorldVariation variation;
 
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
@@ -171,8 +220,12 @@ struct World::Impl {
     ++steps;
   }
 
-  // AX-12 model, §3.3.1: PID on the angle -> target velocity of a force-limited motor.
+  // IDEAL model, §3.3.1: PID on the angle -> target velocity of a force-limited motor.
   void ServoControl() {
+    if (ax12) {
+      Ax12Control();
+      return;
+    }
     for (ServoRec& s : servos) {
       const double angle = dJointGetHingeAngle(s.hinge);
       const double rate = dJointGetHingeAngleRate(s.hinge);
@@ -204,6 +257,66 @@ struct World::Impl {
         dJointSetAMotorParam(s.friction, dParamFMax,
                              s.friction_engaged ? friction * std::abs(rate) : 0.0);
       }
+    }
+  }
+
+  // AX12 model (docs/servo.md). The AX-12's compliance controller sets the motor's drive from
+  // the angle error (manual graph, bioloid.md §2): none inside the margin, the punch at its
+  // edge, then a ramp to the torque limit over `slope` position units. The DC motor behind it
+  // gives tau = T * (d - omega / omega0) for drive d in [-1, 1] and torque limit T (stall
+  // torque scaled by the registers): its torque falls linearly with speed in the driving
+  // direction. Gear friction (b_f * omega) and the rotor's reflected inertia J_r act on the
+  // joint too. All of it is one linear law in the end-of-step joint speed omega', which the
+  // hinge's own motor row solves implicitly (ODE: J v' = vel - CFM * lambda):
+  //   lambda = A + (J_r / h) omega - (B + b_f + J_r / h) omega'
+  // with A, B from the drive's region (dead band, ramp, saturated), so CFM = 1 / (B + b_f +
+  // J_r / h) and vel = (A + J_r / h omega) * CFM, an unbounded row. This stays stable at any
+  // step and stiffness. The region is chosen from the state at the start of the step.
+  // The row is an AMotor beside the hinge, not the hinge's own motor: at a joint stop ODE
+  // turns a hinge motor into an explicit force (addLimot, with the "fudge factor"), which
+  // kicked the standing knees off their stops at 0.02 s steps (issue 7: 0 -> 0.32 rad in the
+  // first step); an AMotor stays an implicit row there, beside the stop's. It is one row per
+  // servo, as the IDEAL motor's, so the step costs about the same (evo-worker bench).
+  void Ax12Control() {
+    const double h = dt;
+    for (ServoRec& s : servos) {
+      const double angle = dJointGetHingeAngle(s.hinge);
+      const double w = dJointGetHingeAngleRate(s.hinge);
+      const double limit = s.fmax;
+      const double emf = s.omega0 > 0 ? limit / s.omega0 : 0;
+      const double e = s.target - angle;
+      double a = 0, b = emf;
+      s.saturated = false;
+      if (limit > 0 && std::abs(e) > s.dead_band) {
+        const double sign = e > 0 ? 1.0 : -1.0;
+        const double punch = s.punch * limit;
+        const double k = (limit - punch) / s.slope_rad;
+        if (punch + k * (std::abs(e) - s.dead_band) >= limit) {
+          a = sign * limit;
+          s.saturated = true;
+        } else {
+          a = sign * punch + k * (e - sign * s.dead_band);
+          b += k * h;  // the ramp acts on the end-of-step angle, e - h * omega'
+        }
+      }
+      s.law_a = a;
+      s.law_b = b;
+      const double inertia = s.reflected_inertia / h;
+      const double c = b + friction + inertia;
+      if (c > 0) {
+        dJointSetAMotorParam(s.drive, dParamCFM, 1.0 / c);
+        dJointSetAMotorParam(s.drive, dParamVel, (a + inertia * w) / c);
+        dJointSetAMotorParam(s.drive, dParamFMax, dInfinity);
+      } else {
+        dJointSetAMotorParam(s.drive, dParamFMax, 0);
+      }
+    }
+  }
+
+  void AfterStep() {
+    if (!ax12) return;
+    for (ServoRec& s : servos) {
+      s.motor_torque = s.law_a - s.law_b * dJointGetHingeAngleRate(s.hinge);
     }
   }
 
@@ -320,17 +433,27 @@ Status World::Impl::BuildRobot() {
   for (const auto& group : groups) {
     double mass = 0;
     Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    // Randomized worlds scale a link's mass and inertia and shift its CoM.
+    auto link_mass = [&](int l) {
+      return links[l].mass * (variation.link_mass_scale.empty() ? 1.0 : variation.link_mass_scale[l]);
+    };
+    auto link_com = [&](int l) {
+      return Eigen::Vector3d(links[l].com +
+                             (variation.link_com_offset.empty() ? Eigen::Vector3d::Zero()
+                                                                : variation.link_com_offset[l]));
+    };
     for (int l : group) {
-      mass += links[l].mass;
-      com += links[l].mass * (poses[l] * links[l].com);
+      mass += link_mass(l);
+      com += link_mass(l) * (poses[l] * link_com(l));
     }
     com /= mass;
     Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
     for (int l : group) {
       const Eigen::Matrix3d r = poses[l].linear();
-      const Eigen::Vector3d d = poses[l] * links[l].com - com;
-      inertia += r * links[l].inertia * r.transpose() +
-                 links[l].mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+      const Eigen::Vector3d d = poses[l] * link_com(l) - com;
+      const double scale = variation.link_mass_scale.empty() ? 1.0 : variation.link_mass_scale[l];
+      inertia += scale * (r * links[l].inertia * r.transpose()) +
+                 link_mass(l) * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
     }
     Eigen::Isometry3d body_pose = Eigen::Isometry3d::Identity();
     body_pose.linear() = poses[group.front()].linear();
@@ -418,9 +541,37 @@ Status World::Impl::BuildRobot() {
     s.upper = j.upper;
     s.max_torque_register = static_cast<int>(sm.max_torque_register());
     s.torque_register = static_cast<int>(sm.torque_register());
-    s.fmax = stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
-    dJointSetHingeParam(s.hinge, dParamFMax, s.fmax);
-    if (friction > 0) {
+    const size_t si = static_cast<size_t>(j.servo);
+    auto varied = [&](const std::vector<double>& v, double fallback) {
+      return v.empty() ? fallback : v[si];
+    };
+    if (ax12) {
+      const Ax12Params& p = sm.ax12();
+      const Ax12Rating rating = RatingAt(p.supply_voltage_v());
+      s.stall = rating.stall_nm * varied(variation.stall_scale, 1.0);
+      s.omega0 = rating.no_load_rad_s * varied(variation.speed_scale, 1.0);
+      s.reflected_inertia = p.rotor_inertia_kgm2() * p.gear_ratio() * p.gear_ratio();
+      const double margin = varied(variation.compliance_margin, p.compliance_margin());
+      s.dead_band = std::max(0.0, margin) * kAx12RadPerUnit +
+                    0.5 * std::max(0.0, varied(variation.backlash_rad, p.backlash_rad()));
+      s.slope_rad = EffectiveSlope(varied(variation.compliance_slope, p.compliance_slope())) *
+                    kAx12RadPerUnit;
+      s.punch = std::min(1.0, p.punch() / 1023.0);
+    } else {
+      s.stall = stall * varied(variation.stall_scale, 1.0);
+    }
+    s.fmax = s.stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
+    dJointSetHingeParam(s.hinge, dParamFMax, ax12 ? 0.0 : s.fmax);
+    if (ax12) {
+      s.drive = dJointCreateAMotor(world, nullptr);
+      dJointAttach(s.drive, child, parent);
+      dJointSetAMotorMode(s.drive, dAMotorUser);
+      dJointSetAMotorNumAxes(s.drive, 1);
+      dJointSetAMotorAxis(s.drive, 0, 1, axis.x(), axis.y(), axis.z());
+      dJointSetAMotorParam(s.drive, dParamVel, 0);
+      dJointSetAMotorParam(s.drive, dParamFMax, 0);
+    }
+    if (friction > 0 && !ax12) {
       s.friction = dJointCreateAMotor(world, nullptr);
       dJointAttach(s.friction, child, parent);
       dJointSetAMotorMode(s.friction, dAMotorUser);
@@ -462,7 +613,8 @@ World::~World() = default;
 
 Result<std::unique_ptr<World>> World::Create(const Setup& setup,
                                              std::shared_ptr<const RobotModel> model,
-                                             uint64_t episode_seed) {
+                                             uint64_t episode_seed,
+                                             const WorldVariation& variation) {
   if (!model) return MakeError("World::Create: no robot model");
   std::call_once(g_ode_init, [] { dInitODE2(0); });
   dAllocateODEDataForThread(dAllocateMaskAll);
@@ -489,6 +641,19 @@ Result<std::unique_ptr<World>> World::Create(const Setup& setup,
   im.friction = sm.friction_nm_per_rad_s();
   im.half_backlash = 0.5 * sm.backlash_rad();
   im.stall = sm.stall_torque_nm();
+  im.ax12 = sm.model() == ServoModel::AX12;
+  im.variation = variation;
+  if (!variation.backlash_rad.empty() && !im.ax12) {
+    // IDEAL keeps one dead band for all servos: a randomized world uses their mean.
+    double sum = 0;
+    for (double b : variation.backlash_rad) sum += b;
+    im.half_backlash = 0.5 * sum / static_cast<double>(variation.backlash_rad.size());
+  }
+  if (!variation.speed_scale.empty() && !im.ax12) {
+    double sum = 0;
+    for (double v : variation.speed_scale) sum += v;
+    im.vmax *= sum / static_cast<double>(variation.speed_scale.size());
+  }
 
   im.world = dWorldCreate();
   dWorldSetGravity(im.world, 0, 0, -im.gravity);
@@ -545,8 +710,8 @@ void World::SetTorqueRegisters(int servo, int max_torque, int torque_limit) {
   auto& s = impl_->servos.at(servo);
   s.max_torque_register = std::clamp(max_torque, 0, 1023);
   s.torque_register = std::clamp(torque_limit, 0, 1023);
-  s.fmax = impl_->stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
-  dJointSetHingeParam(s.hinge, dParamFMax, s.fmax);
+  s.fmax = s.stall * s.max_torque_register / 1023.0 * s.torque_register / 1023.0;
+  if (!impl_->ax12) dJointSetHingeParam(s.hinge, dParamFMax, s.fmax);
 }
 
 void World::SetMovingSpeedRegister(int servo, int units) {
@@ -560,6 +725,7 @@ void World::Step() {
   impl_->ServoControl();
   impl_->Collide();
   impl_->PhysicsStep();
+  impl_->AfterStep();
   impl_->UpdateAccelerometers();
   impl_->ode_rand_state = dRandGetSeed();
 }
@@ -600,11 +766,24 @@ double World::present_load(int servo) const {
   // carries the friction torque, which the feedback does not see.
   const auto& s = impl_->servos.at(servo);
   if (s.fmax <= 0) return 0;
+  if (impl_->ax12) return std::clamp(s.motor_torque / s.fmax, -1.0, 1.0);
   double tau = impl_->HingeAxisTorque(servo);
   if (s.friction && !s.friction_engaged) {
     tau += impl_->friction * dJointGetHingeAngleRate(s.hinge);
   }
   return std::clamp(tau / s.fmax, -1.0, 1.0);
+}
+
+double World::motor_torque(int servo) const {
+  const auto& s = impl_->servos.at(servo);
+  if (impl_->ax12) return s.motor_torque;
+  return present_load(servo) * s.fmax;
+}
+
+bool World::torque_saturated(int servo) const {
+  const auto& s = impl_->servos.at(servo);
+  if (impl_->ax12) return s.saturated;
+  return s.fmax > 0 && std::abs(present_load(servo)) >= kFrictionEngageLoad;
 }
 
 double World::angle_rad(int servo) const {

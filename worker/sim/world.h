@@ -30,13 +30,29 @@ struct ServoInfo {
   double upper = 0;
 };
 
+// One episode's randomized differences from the setup (worker/sim/randomization.h). An empty
+// vector leaves that quantity as the setup says.
+struct WorldVariation {
+  // Per servo.
+  std::vector<double> stall_scale;            // factor on the stall torque
+  std::vector<double> speed_scale;            // factor on the no-load speed
+  std::vector<double> backlash_rad;           // full width, replaces the setup's
+  std::vector<double> compliance_margin;      // registers, replace the setup's (AX12)
+  std::vector<double> compliance_slope;
+  std::vector<double> initial_pose_offset_rad;  // read by the episode runner's init phase
+  // Per link (RobotModel::links() order).
+  std::vector<double> link_mass_scale;        // factor on mass and inertia
+  std::vector<Eigen::Vector3d> link_com_offset;  // metres, link frame
+};
+
 class World {
  public:
   // Builds a fresh world from the setup: robot in the zero pose with its lowest point on the
   // floor, servos holding zero, ODE's random generator reseeded from episode_seed.
   static Result<std::unique_ptr<World>> Create(const Setup& setup,
                                                std::shared_ptr<const RobotModel> model,
-                                               uint64_t episode_seed);
+                                               uint64_t episode_seed,
+                                               const WorldVariation& variation = {});
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -72,6 +88,11 @@ class World {
   int present_position_units(int servo) const;
   double present_speed_rad_s(int servo) const;
   double present_load(int servo) const;          // -1..1 of the torque limit
+  // The motor's torque on the joint in the last step (N·m; gear friction and rotor inertia
+  // excluded), and whether it was at its bound (AX12: the compliance ramp's top, the
+  // torque-speed line; IDEAL: the flat cap).
+  double motor_torque(int servo) const;
+  bool torque_saturated(int servo) const;
   // Simulation-only truth.
   double angle_rad(int servo) const;              // unquantized
   double target_rad(int servo) const;             // after clamping

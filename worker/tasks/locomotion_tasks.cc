@@ -1,5 +1,6 @@
 #include "worker/tasks/locomotion_tasks.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -34,6 +35,12 @@ class FallingTask : public Task {
   }
   std::optional<std::string> Check(const TaskObservation& now) override {
     if (now.hip.z() < start_.hip.z() - params_.fall_drop_m()) return std::string("fell");
+    // A robot folded at the hip or lying on its side can keep its pelvis within fall_drop_m
+    // (a limp AX12 robot jackknifes, pelvis 77 mm down): tilting the hip this far from its
+    // t = 0 attitude is a fall too. Off under the first rules (score_after_init).
+    if (params_.fall_tilt_rad() > 0 && !params_.score_after_init() &&
+        std::acos(std::clamp(now.up_axis.dot(start_.up_axis), -1.0, 1.0)) > params_.fall_tilt_rad())
+      return std::string("fell");
     return OnCheck(now);
   }
 

@@ -16,6 +16,7 @@ struct TaskObservation {
   double hip_yaw = 0;               // heading of the hip about world z, radians (unwrapped by the task)
   Eigen::Vector3d forward_axis;     // robot's forward direction (x of the hip) at episode start
   Eigen::Vector3d right_axis;       // robot's right direction at episode start
+  Eigen::Vector3d up_axis = Eigen::Vector3d::UnitZ();  // the hip's z axis in the world
 };
 
 class Task {

@@ -1,0 +1,143 @@
+// evo-worker robustness: one genome in N randomized worlds that evolution never meets (issue 7).
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "common/json.h"
+#include "common/seeds.h"
+#include "common/setup_cli.h"
+#include "common/setup_loader.h"
+#include "simloid/build_info.h"
+#include "worker/cli/command.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/episode/episode.h"
+
+namespace simloid::cli {
+namespace {
+
+struct RobustnessOptions {
+  SetupCli setup;
+  std::string genome_path;
+  std::string suite_path;
+  uint32_t trials = 20;
+  bool json = false;
+};
+
+// Linear interpolation between order statistics, as AggregateFitness's QUANTILE.
+double Quantile(const std::vector<double>& sorted, double q) {
+  Evaluation e;
+  e.set_aggregate(Evaluation::QUANTILE);
+  e.set_quantile(q);
+  return AggregateFitness(e, sorted);
+}
+
+int RunRobustness(const RobustnessOptions& o) {
+  int code = 0;
+  auto setup = LoadSetupForCommand(o.setup, code);
+  if (!setup) return code;
+  if (o.trials == 0) {
+    std::fprintf(stderr, "error: --trials: expected at least 1, got 0\n");
+    return 2;
+  }
+  if (!o.suite_path.empty()) {
+    // A suite is a setup file whose randomization section replaces the setup's; it is read
+    // like one, so its errors name file:line.
+    auto suite = LoadSetup({o.suite_path, {}});
+    if (!suite) {
+      std::fprintf(stderr, "error: %s\n", suite.error().message.c_str());
+      return 2;
+    }
+    *setup->mutable_randomization() = suite->randomization();
+  }
+  auto layout = GenomeLayoutForSetup(*setup);
+  if (!layout) {
+    std::fprintf(stderr, "error: %s\n", layout.error().message.c_str());
+    return 2;
+  }
+  auto genome = ReadGenomeForLayout(*layout, setup->controller().type(), o.genome_path);
+  if (!genome) {
+    std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
+    return 2;
+  }
+  std::vector<double> fitness;
+  std::vector<std::string> reasons;  // per trial, "" = no abort
+  std::map<std::string, int> aborts;
+  int clean = 0;
+  double wall = 0;
+  for (uint32_t i = 0; i < o.trials; ++i) {
+    // A seed purpose of its own: these worlds never occur in a run of this setup.
+    const uint64_t seed = DeriveSeed(setup->seed(), 0, i, kSeedPurposeRobustness);
+    auto r = RunEpisode(*setup, *genome, seed);
+    if (!r) {
+      std::fprintf(stderr, "error: %s\n", r.error().message.c_str());
+      return 2;
+    }
+    fitness.push_back(r->fitness);
+    reasons.push_back(r->aborted ? r->abort_reason : "");
+    wall += r->wall_seconds;
+    if (r->aborted) {
+      ++aborts[r->abort_reason];
+    } else {
+      ++clean;
+    }
+  }
+  std::vector<double> sorted = fitness;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0;
+  for (double f : fitness) sum += f;
+  const double mean = sum / static_cast<double>(fitness.size());
+  const double no_abort = static_cast<double>(clean) / static_cast<double>(fitness.size());
+  if (o.json) {
+    json::Value v{json::Object{}};
+    v.set("trials", static_cast<uint64_t>(o.trials));
+    v.set("mean", mean);
+    v.set("min", sorted.front());
+    v.set("max", sorted.back());
+    v.set("q10", Quantile(sorted, 0.1));
+    v.set("q50", Quantile(sorted, 0.5));
+    v.set("q90", Quantile(sorted, 0.9));
+    v.set("no_abort_fraction", no_abort);
+    json::Value by_reason{json::Object{}};
+    for (const auto& [reason, n] : aborts) by_reason.set(reason, n);
+    v.set("aborts", by_reason);
+    json::Array all;
+    for (double f : fitness) all.emplace_back(f);
+    v.set("fitness", all);
+    json::Array why;
+    for (const auto& reason : reasons) why.emplace_back(reason);
+    v.set("abort_reasons", why);
+    v.set("setup", setup->name());
+    v.set("suite", o.suite_path);
+    v.set("wall_seconds", wall);
+    v.set("build_id", build::kBuildId);
+    std::cout << json::Dump(v) << "\n";
+  } else {
+    std::printf("setup          %s\n", setup->name().c_str());
+    std::printf("trials         %u\n", o.trials);
+    std::printf("fitness        mean %.4f  min %.4f  q10 %.4f  q50 %.4f  q90 %.4f  max %.4f\n", mean,
+                sorted.front(), Quantile(sorted, 0.1), Quantile(sorted, 0.5), Quantile(sorted, 0.9),
+                sorted.back());
+    std::printf("without abort  %.0f %%\n", 100 * no_abort);
+    for (const auto& [reason, n] : aborts) std::printf("aborted        %d x %s\n", n, reason.c_str());
+    std::printf("build          %s\n", build::kBuildId);
+  }
+  return 0;
+}
+
+const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<RobustnessOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "robustness", "play a genome in N randomized worlds that evolution never meets");
+  AddSetupOptions(*cmd, opts->setup);
+  cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
+  cmd->add_option("--trials", opts->trials, "number of worlds (default 20)");
+  cmd->add_option("--suite", opts->suite_path,
+                  "setup file whose randomization section replaces the setup's "
+                  "(e.g. deploy/suites/standard.pbtxt)");
+  cmd->add_flag("--json", opts->json, "print the result as JSON");
+  cmd->callback([opts, &action] { action = [opts] { return RunRobustness(*opts); }; });
+});
+
+}  // namespace
+}  // namespace simloid::cli
