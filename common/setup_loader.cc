@@ -521,6 +521,11 @@ void PrintMessage(const pb::Message& m, int depth, std::string& out) {
       continue;
     }
     if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      // Randomization ranges mean something by being present (absent = the fixed value), so
+      // an unset one must stay unset through the text a master sends its workers.
+      const pb::Descriptor* t = f->message_type();
+      if ((t == Randomization::descriptor() || t == Interval::descriptor()) && !r->HasField(m, f))
+        continue;
       out += indent + f->name() + " {\n";
       PrintMessage(r->GetMessage(m, f), depth + 1, out);
       out += indent + "}\n";
