@@ -373,13 +373,13 @@ TEST_F(EvolutionIT, JobsRunsEpisodeProcessesUnderOneSupervisor) {
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << master->Stderr();
   ExpectSameAsReference(dir_, db_);
-  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
-  ASSERT_TRUE(store.ok());
-  std::set<std::string> names;
-  auto workers = (*store)->Workers();
-  ASSERT_TRUE(workers.ok());
-  for (const auto& w : *workers) names.insert(w.name);
-  EXPECT_TRUE(names.count("multi/1") && names.count("multi/2") && names.count("multi/3"));
+  // Each process attached under its own name. (Not the workers table: a worker gets its row
+  // only once it delivered a counted result, and on a loaded machine the other two may finish
+  // the short run before the third does.)
+  const std::string log = master->Stderr();
+  for (const char* name : {"multi/1", "multi/2", "multi/3"})
+    EXPECT_NE(log.find(std::string("worker ") + name + " attached"), std::string::npos)
+        << name << " never attached:\n" << log;
   worker.Signal(SIGTERM);
   EXPECT_EQ(worker.Wait(10s), std::optional<int>(0)) << worker.Stderr();
 }

@@ -154,10 +154,11 @@ const ControllerInputs& EpisodeRunner::controller_inputs() {
   }
   inputs_.time = controller_time();
   inputs_.servo_positions_rad = positions_;
-  inputs_.accelerometers = world_->accelerometers();
+  const auto acc = world_->accelerometers();
+  accel_.assign(acc.begin(), acc.end());
   if (noise_.accelerometer_sigma > 0)
-    for (double& a : inputs_.accelerometers)
-      a = std::clamp(a + noise_.accelerometer_sigma * noise.Normal(), -1.0, 1.0);
+    for (double& a : accel_) a = std::clamp(a + noise_.accelerometer_sigma * noise.Normal(), -1.0, 1.0);
+  inputs_.accelerometers = accel_;
   inputs_.left_foot_contact = world_->left_foot_contact();
   inputs_.right_foot_contact = world_->right_foot_contact();
   return inputs_;

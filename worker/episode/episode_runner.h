@@ -99,6 +99,7 @@ class EpisodeRunner {
   // Randomized worlds: where the init blend starts, sensor noise, and the targets in flight
   // (latency: the servos get what the controller sent this many steps ago).
   std::vector<double> init_offset_;
+  std::vector<double> accel_;  // this step's readouts, noise included
   sim::SensorNoise noise_;
   std::vector<std::vector<double>> in_flight_;
   size_t in_flight_next_ = 0;
