@@ -18,7 +18,8 @@ option(SIMLOID_BUILD_TESTS "Build the GoogleTest suite" ON)
 # Warnings live on an INTERFACE target that our own targets link, never on global flags, so
 # generated protobuf code can be held to a looser standard than ours.
 add_library(simloid_warnings INTERFACE)
-target_compile_options(simloid_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# -Wshadow: a name that hides a parameter, member or outer local reads as the one it hides.
+target_compile_options(simloid_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 if(SIMLOID_WERROR)
   target_compile_options(simloid_warnings INTERFACE -Werror)
 endif()

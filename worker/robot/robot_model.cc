@@ -448,9 +448,9 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
     if (auto st = link_ref("parent", j.parent); !st) return st.error();
     if (auto st = link_ref("child", j.child); !st) return st.error();
     if (j.parent == j.child) return site.At(e, "joint connects a link to itself");
-    auto origin = ParseOrigin(site, e);
-    if (!origin) return origin.error();
-    j.origin = *origin;
+    auto pose = ParseOrigin(site, e);
+    if (!pose) return pose.error();
+    j.origin = *pose;
     if (links[j.child].is_world) return site.At(e, "the world link cannot be a child");
     if (j.type == Joint::Type::kRevolute) {
       if (const XMLElement* a = e->FirstChildElement("axis")) {
