@@ -1,9 +1,10 @@
-# The master: evolution/ (the pure GA), store/ (the only code that includes sqlite3.h), broker/
-# (sessions, leases, group commit), web/ (the HTTP view and reports), and the thin evo-master /
+# The master: evolution/ (the pure GA), store/ (the only code that includes sqlite3.h),
+# scheduler/ (the dispatch rules, socket-free), broker/ (sessions, group commit), web/ (the HTTP view and reports), and the thin evo-master /
 # evo-ctl mains.
 add_subdirectory(evolution)
 add_subdirectory(store)
 add_subdirectory(metrics)
+add_subdirectory(scheduler)
 add_subdirectory(broker)
 add_subdirectory(bench)
 add_subdirectory(web)

@@ -185,10 +185,10 @@ Status Master::LoadRun(const store::RunRecord& record) {
   run.generation_started_at = store::UnixNow();
   for (const auto& g : *generations)
     if (g.generation == record.generation) run.generation_started_at = g.started_at;
+  std::vector<Scheduler::ItemStart> starts;
   for (const store::IndividualRecord& i : *inds) {
     Individual ind;
     ind.genome = i.genome;
-    ind.attempts = i.attempts;
     ind.worker = i.worker;
     ind.build_id = i.build_id;
     ind.state = i.status;
@@ -201,15 +201,12 @@ Status Master::LoadRun(const store::RunRecord& record) {
     } else {
       ++run.remaining;
     }
+    starts.push_back({ind.state == Individual::State::kPending, i.attempts});
     run.individuals.push_back(std::move(ind));
   }
-  for (uint32_t k = 0; k < run.individuals.size(); ++k) {
-    if (run.individuals[k].state == Individual::State::kPending) {
-      run.queue.push_back(k);
-      run.individuals[k].queued = true;
-    }
-  }
   const int64_t id = record.id;
+  scheduler_.AddRun(id, ModeOf(record.state), LimitsOf(run.setup));
+  scheduler_.StartGeneration(id, run.generation, starts);
   setups_by_hash_[record.setup_hash] = record.setup_text;
   runs_[id] = std::move(run);
   served_.push_back(id);
@@ -275,6 +272,7 @@ Result<int64_t> Master::AddRun(const Setup& setup) {
   run.layout = std::move(*layout);
   run.optimizer = std::move(*optimizer);
   const int64_t run_id = *id;
+  scheduler_.AddRun(run_id, ModeOf(record.state), LimitsOf(setup));
   setups_by_hash_[record.setup_hash] = record.setup_text;
   runs_[run_id] = std::move(run);
   served_.push_back(run_id);
@@ -301,7 +299,6 @@ Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<ev
   run.generation_started_at = store::UnixNow();
   run.generation_evaluations = 0;
   run.individuals.clear();
-  run.queue.clear();
   run.remaining = 0;
   run.dirty = true;
   // What this generation was asked from: with it, Tell and the next Ask repeat after a crash.
@@ -325,6 +322,7 @@ Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<ev
   g.optimizer_state = run.optimizer_state;
   g.sigma = run.sigma;
   Write(store_->PutGeneration(run.record.id, g));
+  std::vector<Scheduler::ItemStart> starts(next.size());
   for (uint32_t k = 0; k < next.size(); ++k) {
     evo::Individual& src = next[k];
     store::IndividualRecord rec;
@@ -346,12 +344,12 @@ Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<ev
       rec.fitness = *src.inherited_fitness;
     } else {
       ++run.remaining;
-      run.queue.push_back(k);
-      ind.queued = true;
     }
+    starts[k].open = ind.state == Individual::State::kPending;
     Write(store_->InsertIndividual(run.record.id, generation, rec));
     run.individuals.push_back(std::move(ind));
   }
+  scheduler_.StartGeneration(run.record.id, generation, starts);
   return fatal_ ? Status(*fatal_) : Status::Ok();
 }
 
@@ -423,11 +421,10 @@ Status Master::CompleteGeneration(LiveRun& run) {
 Status Master::SetRunState(LiveRun& run, store::RunState state, const std::string& reason) {
   run.record.state = state;
   run.dirty = true;
+  scheduler_.SetMode(run.record.id, ModeOf(state));
   if (!run.record.live()) {
     run.record.finished_at = store::UnixNow();
     run.record.stop_reason = reason;
-    run.queue.clear();
-    for (Individual& i : run.individuals) i.queued = false;
     spdlog::info("run {} '{}': {} ({}) after generation {}", run.record.id, run.record.name,
                  store::StateName(state), reason, run.generation);
   }
@@ -487,10 +484,7 @@ Status Master::CommitBatch() {
   for (auto it = runs_.begin(); it != runs_.end();) {
     if (!it->second.live()) {
       // Its leases go too: their results would be stale anyway.
-      for (auto l = leases_.begin(); l != leases_.end();) {
-        auto cur = l++;
-        if (cur->second.run == it->first) ReleaseLease(cur->first);
-      }
+      scheduler_.RemoveRun(it->first);
       ended_gauges_.push_back(RunGaugesOf(it->second));
       it = runs_.erase(it);
     } else {
@@ -623,21 +617,6 @@ bool Master::LogAllowed(const std::string& kind) {
   return true;
 }
 
-uint32_t Master::SessionCap(const Peer& peer) const {
-  if (!peer.proven) return 1;
-  uint32_t population = 1;
-  for (const auto& [id, run] : runs_)
-    if (run.active()) population = std::max<uint32_t>(population, run.individuals.size());
-  return std::clamp<uint32_t>((population + 1) / 2, 1, kMaxSessionItems);
-}
-
-void Master::AddCredit(Peer& peer, uint64_t n) {
-  const uint64_t cap = SessionCap(peer);
-  const uint64_t held = peer.leases.size();
-  const uint64_t room = cap > held ? cap - held : 0;
-  peer.credit = static_cast<uint32_t>(std::min<uint64_t>(uint64_t{peer.credit} + n, room));
-}
-
 void Master::Handle(const std::string& peer, const wire::Envelope& e) {
   const bool known = peers_.count(peer) > 0;
   switch (e.body_case()) {
@@ -661,7 +640,7 @@ void Master::Handle(const std::string& peer, const wire::Envelope& e) {
       break;
     }
     case wire::Envelope::kCredit:
-      if (known) AddCredit(peers_[peer], e.credit().n());
+      if (known) scheduler_.AddCredit(peer, e.credit().n());
       break;
     case wire::Envelope::kGoodbye:
       if (known) HandleGoodbye(peer, e.goodbye());
@@ -688,22 +667,20 @@ void Master::HandleHello(const std::string& id, const wire::Hello& hello) {
   p.build_id = hello.build_id();
   p.pid = hello.pid();
   p.cores = hello.cores();
-  p.proven = proven_names_.count(p.name) > 0;
-  p.announced = std::min(hello.credit(), kMaxSessionItems);
-  p.credit = 0;
-  AddCredit(p, p.announced);
+  const bool proven = proven_names_.count(p.name) > 0;
+  Reissued(scheduler_.Open(id, proven, hello.credit()));
   p.last_heard = p.last_sent = Clock::now();
   p.first_seen = store::UnixNow();
-  if (p.proven || LogAllowed("attached"))
+  if (proven || LogAllowed("attached"))
     spdlog::info("worker {} attached ({} pid {}, {}, credit {})", p.name, p.host, p.pid,
-                 p.build_id, p.credit);
+                 p.build_id, scheduler_.credit(id));
   wire::Envelope w;
   w.mutable_welcome()->set_build_id(build::kBuildId);
   w.mutable_welcome()->set_heartbeat_ms(static_cast<uint32_t>(net::kHeartbeatInterval.count()));
   w.mutable_welcome()->set_liveness(net::kHeartbeatLiveness);
   Send(id, w);
   // A row per name, and only for names that did work: a crowd of hellos writes nothing.
-  if (p.proven && EnsureBatch().ok()) Write(TouchWorker(p, true));
+  if (proven && EnsureBatch().ok()) Write(TouchWorker(p, true));
 }
 
 Status Master::TouchWorker(const Peer& p, bool attached) {
@@ -724,42 +701,26 @@ Status Master::TouchWorker(const Peer& p, bool attached) {
 void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   auto pit = peers_.find(peer_id);
   Peer* peer = pit == peers_.end() ? nullptr : &pit->second;
-  // This peer's lease on the item ends, whatever the result says; released at the end, once
-  // the outcome is known, so that an accepted item is not re-queued in between.
-  uint64_t lease_id = 0;
-  if (peer) {
-    for (uint64_t lid : peer->leases) {
-      auto l = leases_.find(lid);
-      if (l != leases_.end() && l->second.run == static_cast<int64_t>(r.key().run()) &&
-          l->second.generation == r.key().generation() && l->second.index == r.key().index()) {
-        lease_id = lid;
-        break;
-      }
-    }
-  }
-  // Credit after the lease is gone (destroyed after `release`), so the cap counts what the
-  // session really holds.
-  struct CreditAtEnd {
+  const WorkKey key{static_cast<int64_t>(r.key().run()), r.key().generation(), r.key().index()};
+  const bool leased = scheduler_.Holds(peer_id, key);
+  // This peer's lease on the item ends, whatever the result says, and its credit comes back;
+  // at the end, once the outcome is known, so that an accepted item is not re-queued in between.
+  struct LeaseEndsAtEnd {
     Master* m;
     const std::string& id;
-    uint32_t n;
-    ~CreditAtEnd() {
-      auto p = m->peers_.find(id);
-      if (p != m->peers_.end()) m->AddCredit(p->second, n);
+    WorkKey key;
+    uint32_t credit;
+    ~LeaseEndsAtEnd() {
+      std::vector<ItemChange> changes;
+      if (auto c = m->scheduler_.EndLease(id, key, credit)) changes.push_back(*c);
+      m->Reissued(changes);
     }
-  } credit{this, peer_id, r.credit()};
-  struct ReleaseAtEnd {
-    Master* m;
-    uint64_t id;
-    ~ReleaseAtEnd() {
-      if (id) m->ReleaseLease(id);
-    }
-  } release{this, lease_id};
+  } lease_ends{this, peer_id, key, r.credit()};
   if (!EnsureBatch().ok()) return;
   auto ack = [&] {
     if (peer) peer->acks.push_back(r.key());
   };
-  if (lease_id == 0) {
+  if (!leased) {
     // Not this session's item (never leased to it, or its lease expired or was re-issued):
     // it must not complete it, nor be compared with it. Acked, so the worker forgets it.
     Rejected("not_leased");
@@ -824,12 +785,12 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   ind.fitness = r.fitness();
   ind.worker = worker;
   ind.build_id = build;
-  ind.queued = false;
+  scheduler_.Complete(key, r.wall_seconds());
   store::IndividualRecord rec;
   rec.index = r.key().index();
   rec.status = store::ItemStatus::kDone;
   rec.fitness = r.fitness();
-  rec.attempts = std::max(ind.attempts, 1u);
+  rec.attempts = std::max(scheduler_.attempts(key), 1u);
   rec.worker = worker;
   rec.build_id = build;
   rec.abort_reason = r.aborted() ? r.abort_reason() : std::string();
@@ -844,20 +805,12 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
   ++run.generation_evaluations;
   ++total_evaluations_;
   if (options_.metrics) options_.metrics->AddEvaluation();
-  if (!peer->proven && proven_names_.size() < kMaxProvenNames) {
+  if (!scheduler_.proven(peer_id) && proven_names_.size() < kMaxProvenNames) {
     proven_names_.insert(peer->name);
-    peer->proven = true;
-    // What it asked for at Hello, now that it holds more than one item's trust.
-    const uint32_t held = static_cast<uint32_t>(peer->leases.size());
-    if (peer->announced > held + peer->credit) AddCredit(*peer, peer->announced - held - peer->credit);
+    scheduler_.Prove(peer_id);
     Write(TouchWorker(*peer, true));
   }
   run.dirty = true;
-  // Within the task's wall limit: one slow report must not postpone backups for good.
-  const double wall = std::min(r.wall_seconds(), run.setup.task().wall_limit_seconds());
-  run.mean_episode_seconds = run.mean_episode_seconds == 0
-                                 ? wall
-                                 : kEwmaWeight * wall + (1 - kEwmaWeight) * run.mean_episode_seconds;
   if (peer) {
     ++peer->evaluations;
     ++peer->window_evaluations;
@@ -878,12 +831,12 @@ void Master::HandleGoodbye(const std::string& id, const wire::Goodbye& goodbye) 
 void Master::DropPeer(const std::string& id, const std::string& why) {
   auto it = peers_.find(id);
   if (it == peers_.end()) return;
-  if (!why.empty() && (it->second.proven || LogAllowed("dropped")))
+  const bool proven = scheduler_.proven(id);
+  if (!why.empty() && (proven || LogAllowed("dropped")))
     spdlog::warn("worker {}: {}; its {} items go back to the queue", it->second.name, why,
-                 it->second.leases.size());
-  std::vector<uint64_t> leases = it->second.leases;
-  for (uint64_t lid : leases) ReleaseLease(lid);
-  if (it->second.proven && EnsureBatch().ok()) Write(TouchWorker(it->second, false));
+                 scheduler_.held(id));
+  Reissued(scheduler_.Close(id));
+  if (proven && EnsureBatch().ok()) Write(TouchWorker(it->second, false));
   // Acks still owed are dropped with the peer: a worker that left no longer resends.
   peers_.erase(it);
 }
@@ -967,6 +920,7 @@ Status Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& as
   std::string detail = "from generation " + std::to_string(run.generation + 1) + ":";
   for (const std::string& a : assignments) detail += " " + a;
   run.setup = std::move(*changed);
+  scheduler_.SetLimits(run.record.id, LimitsOf(run.setup));
   run.optimizer = std::move(*optimizer);
   run.record.setup_text = SetupToText(run.setup);
   run.record.setup_hash = SetupHash(run.setup);
@@ -993,145 +947,75 @@ Master::LiveRun* Master::FindRun(const std::string& key) {
 
 // --- Dispatch, leases. ---
 
-void Master::Requeue(LiveRun& run, uint32_t index) {
-  Individual& ind = run.individuals[index];
-  if (ind.state != Individual::State::kPending || ind.queued || ind.live_leases > 0) return;
-  if (!run.live()) return;
-  if (ind.attempts >= kMaxAttempts) {
+Scheduler::Limits Master::LimitsOf(const Setup& setup) {
+  return {setup.task().wall_limit_seconds(), setup.evaluation().episodes()};
+}
+
+RunMode Master::ModeOf(store::RunState state) {
+  switch (state) {
+    case store::RunState::kRunning:
+      return RunMode::kRunning;
+    case store::RunState::kPaused:
+      return RunMode::kPaused;
+    default:
+      return RunMode::kEnded;
+  }
+}
+
+void Master::Reissued(const std::vector<ItemChange>& changes) {
+  for (const ItemChange& c : changes) {
+    auto r = runs_.find(c.key.run);
+    // A generation completed by an earlier change of this list is past.
+    if (r == runs_.end() || r->second.generation != c.key.generation) continue;
+    LiveRun& run = r->second;
+    if (!EnsureBatch().ok()) return;
+    if (!c.failed) {
+      Write(store_->UpdateAttempts(run.record.id, run.generation, c.key.index, c.attempts));
+      continue;
+    }
+    Individual& ind = run.individuals[c.key.index];
     ind.state = Individual::State::kFailed;
     ind.fitness = std::nan("");
     store::IndividualRecord rec;
-    rec.index = index;
+    rec.index = c.key.index;
     rec.status = store::ItemStatus::kFailed;
-    rec.attempts = ind.attempts;
+    rec.attempts = c.attempts;
     rec.finished_at = store::UnixNow();
-    if (!EnsureBatch().ok()) return;
     Write(store_->UpdateIndividualResult(run.record.id, run.generation, rec));
     const std::string detail = "gen " + std::to_string(run.generation) + " #" +
-                               std::to_string(index) + ": no result after " +
-                               std::to_string(ind.attempts) + " attempts";
+                               std::to_string(c.key.index) + ": no result after " +
+                               std::to_string(c.attempts) + " attempts";
     spdlog::error("run {} '{}': {}", run.record.id, run.record.name, detail);
     Write(store_->AddEvent(run.record.id, "failed", detail));
     --run.remaining;
     if (run.remaining == 0) {
       IgnoreError(CompleteGeneration(run), "its only error is fatal_, which already ends Run()");
     }
-    return;
   }
-  // To the front: it has waited longest.
-  run.queue.push_front(index);
-  ind.queued = true;
-  if (EnsureBatch().ok())
-    Write(store_->UpdateAttempts(run.record.id, run.generation, index, ind.attempts));
 }
 
-void Master::ReleaseLease(uint64_t lease_id) {
-  auto it = leases_.find(lease_id);
-  if (it == leases_.end()) return;
-  const Lease lease = it->second;
-  leases_.erase(it);
-  auto p = peers_.find(lease.peer);
-  if (p != peers_.end()) {
-    auto& v = p->second.leases;
-    v.erase(std::remove(v.begin(), v.end(), lease_id), v.end());
-  }
-  auto r = runs_.find(lease.run);
-  if (r == runs_.end() || r->second.generation != lease.generation) return;
-  Individual& ind = r->second.individuals[lease.index];
-  if (ind.live_leases > 0) --ind.live_leases;
-  // The last lease of an item still without result: back to the queue (or failed).
-  if (ind.live_leases == 0) Requeue(r->second, lease.index);
-}
-
-void Master::SendWork(Peer& peer, LiveRun& run, uint32_t index) {
-  Individual& ind = run.individuals[index];
-  // Only leases of sessions with a track record count towards kMaxAttempts: a crowd of
-  // strangers that take one item each and vanish must not mark an individual failed.
-  if (peer.proven) ++ind.attempts;
-  ++ind.dispatches;
-  ++ind.live_leases;
-  const auto now = Clock::now();
-  // One item is the genome's evaluation.episodes episodes, each capped by the wall limit.
-  const double wall_limit = run.setup.task().wall_limit_seconds() *
-                            std::max(1u, run.setup.evaluation().episodes());
-  // Items queued at the worker wait for the ones before them.
-  const auto lease_length =
-      duration_cast<milliseconds>(duration<double>(wall_limit) + kLeaseGrace) *
-      static_cast<int64_t>(1 + peer.leases.size());
-  const uint64_t lid = next_lease_++;
-  leases_[lid] = Lease{run.record.id, run.generation, index, peer.id, now, now + lease_length};
-  peer.leases.push_back(lid);
-  --peer.credit;
-
+void Master::SendWork(const Assignment& a) {
+  auto r = runs_.find(a.key.run);
+  if (r == runs_.end()) return;  // cannot happen: the scheduler serves runs_ only
+  const LiveRun& run = r->second;
+  const Individual& ind = run.individuals[a.key.index];
   wire::Envelope e;
   wire::Work* w = e.mutable_work();
-  w->mutable_key()->set_run(static_cast<uint64_t>(run.record.id));
-  w->mutable_key()->set_generation(run.generation);
-  w->mutable_key()->set_index(index);
-  w->set_attempt(ind.dispatches);
+  w->mutable_key()->set_run(static_cast<uint64_t>(a.key.run));
+  w->mutable_key()->set_generation(a.key.generation);
+  w->mutable_key()->set_index(a.key.index);
+  w->set_attempt(a.attempt);
   w->mutable_genome()->Add(ind.genome.begin(), ind.genome.end());
   w->set_setup_hash(run.record.setup_hash);
   w->set_episode_seed(run.episode_seed);
-  w->set_lease_ms(static_cast<uint32_t>(std::min<int64_t>(lease_length.count(), UINT32_MAX)));
-  Send(peer.id, e);
+  w->set_lease_ms(static_cast<uint32_t>(std::min<int64_t>(a.lease.count(), UINT32_MAX)));
+  Send(a.session, e);
 }
 
-bool Master::DispatchOne(Peer& peer, bool backups) {
-  // Fair share: runs take turns, starting after the one served last.
-  std::vector<LiveRun*> order;
-  for (auto& [id, run] : runs_)
-    if (run.active()) order.push_back(&run);
-  if (order.empty()) return false;
-  for (size_t k = 0; k < order.size(); ++k) {
-    LiveRun& run = *order[(rr_run_ + k) % order.size()];
-    while (!run.queue.empty()) {
-      const uint32_t index = run.queue.front();
-      run.queue.pop_front();
-      Individual& ind = run.individuals[index];
-      if (!ind.queued) continue;
-      ind.queued = false;
-      if (ind.state != Individual::State::kPending) continue;
-      SendWork(peer, run, index);
-      rr_run_ = (rr_run_ + k + 1) % order.size();
-      return true;
-    }
-  }
-  if (!backups) return false;
-  // Nothing queued anywhere: a backup copy of the oldest eligible lease.
+void Master::Dispatch(bool backups) {
   const auto now = Clock::now();
-  for (auto& [lid, lease] : leases_) {
-    if (now - lease.dispatched < kBackupMinAge) break;  // every later lease is younger
-    if (lease.peer == peer.id) continue;
-    auto r = runs_.find(lease.run);
-    if (r == runs_.end() || !r->second.active() || r->second.generation != lease.generation)
-      continue;
-    LiveRun& run = r->second;
-    Individual& ind = run.individuals[lease.index];
-    if (ind.state != Individual::State::kPending || ind.live_leases >= kMaxCopies) continue;
-    if (now - lease.dispatched < duration<double>(2 * run.mean_episode_seconds)) continue;
-    bool mine = false;
-    for (uint64_t other : peer.leases) {
-      const Lease& o = leases_[other];
-      mine |= o.run == lease.run && o.generation == lease.generation && o.index == lease.index;
-    }
-    if (mine) continue;
-    SendWork(peer, run, lease.index);
-    return true;
-  }
-  return false;
-}
-
-void Master::Dispatch() {
-  // Every peer with credit gets work until the work or the credit runs out; peers take turns
-  // one item at a time so that no worker hoards a generation.
-  bool progress = true;
-  while (progress) {
-    progress = false;
-    for (auto& [id, peer] : peers_) {
-      if (peer.credit == 0 || peer.leases.size() >= SessionCap(peer)) continue;
-      if (DispatchOne(peer, false)) progress = true;
-    }
-  }
+  for (const Assignment& a : backups ? scheduler_.DispatchWithBackups(now) : scheduler_.Dispatch(now))
+    SendWork(a);
 }
 
 void Master::Housekeeping() {
@@ -1143,33 +1027,18 @@ void Master::Housekeeping() {
     if (now - peer.last_heard > net::kLiveness) silent.push_back(id);
   for (const std::string& id : silent)
     DropPeer(id, "silent for " + std::to_string(net::kLiveness.count()) + " ms");
-  // Expired leases.
-  std::vector<uint64_t> expired;
-  for (auto& [lid, lease] : leases_)
-    if (now > lease.deadline) expired.push_back(lid);
-  for (uint64_t lid : expired) {
+  // Expired leases: their items go back to the queue (or fail), their credit comes back.
+  std::vector<ExpiredLease> expired;
+  const std::vector<ItemChange> changes = scheduler_.Expire(now, &expired);
+  for (const ExpiredLease& lease : expired) {
     if (options_.metrics) options_.metrics->AddLeaseExpired();
-    const Lease lease = leases_[lid];
-    spdlog::warn("lease of run {} gen {} #{} by {} expired", lease.run, lease.generation,
-                 lease.index, peers_.count(lease.peer) ? peers_[lease.peer].name : "?");
-    ReleaseLease(lid);
-    // The item is gone from the worker's point of view too: its capacity comes back.
-    if (auto p = peers_.find(lease.peer); p != peers_.end()) AddCredit(p->second, 1);
+    auto p = peers_.find(lease.session);
+    spdlog::warn("lease of run {} gen {} #{} by {} expired", lease.key.run, lease.key.generation,
+                 lease.key.index, p != peers_.end() ? p->second.name : "?");
   }
-  // Items without any live lease go back to the queue (after a drop, an expiry, a goodbye).
-  for (auto& [id, run] : runs_) {
-    if (!run.live()) continue;
-    for (uint32_t k = 0; k < run.individuals.size(); ++k) {
-      const Individual& ind = run.individuals[k];
-      if (ind.state == Individual::State::kPending && !ind.queued && ind.live_leases == 0)
-        Requeue(run, k);
-    }
-  }
-  Dispatch();
-  // Backups for idle workers.
-  for (auto& [id, peer] : peers_)
-    while (peer.credit > 0 && peer.leases.size() < SessionCap(peer) && DispatchOne(peer, true)) {
-    }
+  Reissued(changes);
+  // Queued items, then backup copies for idle workers.
+  Dispatch(true);
   // Heartbeats to peers we have not sent anything to for an interval.
   for (auto& [id, peer] : peers_) {
     if (now - peer.last_sent >= net::kHeartbeatInterval) {
@@ -1190,7 +1059,7 @@ void Master::Housekeeping() {
   }
   if (now - last_touch_ >= kWorkerTouchInterval) {
     for (auto& [id, peer] : peers_)
-      if (peer.proven) Write(TouchWorker(peer, true));
+      if (scheduler_.proven(id)) Write(TouchWorker(peer, true));
     last_touch_ = now;
   }
   PublishGauges();
@@ -1208,14 +1077,11 @@ void Master::Rejected(const char* reason) {
 void Master::PublishGauges() {
   if (!options_.metrics) return;
   metrics::Gauges g;
-  g.leases_in_flight = leases_.size();
+  g.leases_in_flight = scheduler_.leases_in_flight();
   g.workers_connected = peers_.size();
   g.runs = ended_gauges_;
-  for (const auto& [id, run] : runs_) {
-    if (run.active())
-      for (const Individual& ind : run.individuals) g.queue_depth += ind.queued ? 1 : 0;
-    g.runs.push_back(RunGaugesOf(run));
-  }
+  g.queue_depth = scheduler_.queue_depth();
+  for (const auto& [id, run] : runs_) g.runs.push_back(RunGaugesOf(run));
   options_.metrics->SetGauges(std::move(g));
   if (zap_) {
     const uint64_t refused = zap_->refused();
@@ -1259,7 +1125,7 @@ Status Master::Run() {
   if (fatal_) return *fatal_;
   if (Status s = EnsureBatch(); !s.ok()) return s;
   for (auto& [id, peer] : peers_)
-    if (peer.proven) Write(TouchWorker(peer, false));
+    if (scheduler_.proven(id)) Write(TouchWorker(peer, false));
   Write(store_->AddEvent(std::nullopt, "master_stop", stop_requested_ ? "signal" : "all runs done"));
   return CommitBatch();
 }
@@ -1320,7 +1186,7 @@ json::Value Master::StatusJson() {
     w.name = p.name;
     w.host = p.host;
     w.build_id = p.build_id;
-    w.in_flight = static_cast<uint32_t>(p.leases.size());
+    w.in_flight = static_cast<uint32_t>(scheduler_.held(id));
     w.evaluations = p.evaluations;
     w.evals_per_second = p.rate;
     w.last_contact_seconds = duration<double>(now - p.last_heard).count();

@@ -1,7 +1,8 @@
 #pragma once
 // The master: one thread that owns the ROUTER socket, the runs' in-memory state and the Store.
-// It hands out individuals to workers that ask (credit), expires silent workers and stale
-// leases, keeps the first result per individual, group-commits results and generation
+// It hands out individuals to workers that ask (credit) as its Scheduler says
+// (master/scheduler/scheduler.h: leases, expiry, backups, re-queue, credit), expires silent
+// workers, keeps the first result per individual, group-commits results and generation
 // transitions, and breeds the next generation through the ask–tell seam
 // (master/evolution/optimizer.h: the thesis's GA or CMA-ES); the broker knows no algorithm.
 // Protocol: proto/PROTOCOL.md. Database: master/store/SCHEMA.md.
@@ -21,7 +22,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -40,6 +40,7 @@
 #include "master/evolution/ga.h"
 #include "master/evolution/optimizer.h"
 #include "master/metrics/metrics.h"
+#include "master/scheduler/scheduler.h"
 #include "master/store/store.h"
 #include "proto/protocol.pb.h"
 #include "proto/setup.pb.h"
@@ -51,20 +52,8 @@ namespace simloid::master {
 // before a result is acknowledged.
 inline constexpr std::chrono::milliseconds kCommitInterval{5};
 inline constexpr size_t kCommitMaxResults = 2000;
-// A lease lasts the task's wall-clock limit plus this: enough for start-up and transfer.
-inline constexpr std::chrono::seconds kLeaseGrace{30};
-// After this many dispatches without a result an individual is marked failed (ranked last):
-// a genome that crashes every worker must not stall its run forever.
-inline constexpr uint32_t kMaxAttempts = 5;
-// Backup copies: at most this many live leases per individual, and only of leases older than
-// max(kBackupMinAge, 2 x the run's mean episode time), so near-finished work is not duplicated.
-inline constexpr uint32_t kMaxCopies = 3;
-inline constexpr std::chrono::milliseconds kBackupMinAge{1000};
-// Credit: a proven session (its name has delivered a counted result) may hold at most
-// max(1, ceil(P / 2)) items, P the largest population served, and never more than
-// kMaxSessionItems; a new session holds one item until its first result counts. Credit past the
-// cap is discarded, so no announcement can take a generation hostage.
-inline constexpr uint32_t kMaxSessionItems = 64;
+// Leases, credit, backups and attempts: master/scheduler/scheduler.h (kLeaseGrace, kMaxAttempts,
+// kMaxCopies, kBackupMinAge, kMaxSessionItems).
 // Numbers a result may carry: finite, and within these bounds (a fitness this large is a bug
 // or a lie; it would also poison the generation's mean).
 inline constexpr double kMaxAbsFitness = 1e12;
@@ -128,10 +117,6 @@ class Master {
     using State = store::ItemStatus;  // as stored: pending until a result counts
     State state = State::kPending;
     double fitness = 0;
-    uint32_t attempts = 0;    // leases of proven sessions that ended without a result
-    uint32_t dispatches = 0;  // every Work sent for it (Work.attempt)
-    uint32_t live_leases = 0;
-    bool queued = false;
     std::string worker, build_id;  // of the result that counted
   };
 
@@ -146,35 +131,21 @@ class Master {
     std::optional<double> sigma;
     uint64_t generation = 0;
     uint64_t episode_seed = 0;
-    std::vector<Individual> individuals;
-    std::deque<uint32_t> queue;
+    std::vector<Individual> individuals;  // queue and leases: in the scheduler
     uint32_t remaining = 0;           // individuals without a result
     uint64_t generation_evaluations = 0;
     double generation_started_at = 0;  // Unix seconds (database)
     Clock::time_point generation_started;
-    double mean_episode_seconds = 0;   // EWMA of result wall time, for backup timing
     bool dirty = false;                // runs row changed since the last commit
     bool active() const { return record.state == store::RunState::kRunning; }
     bool live() const { return record.live(); }
-  };
-
-  struct Lease {
-    int64_t run = 0;
-    uint64_t generation = 0;
-    uint32_t index = 0;
-    std::string peer;
-    Clock::time_point dispatched, deadline;
   };
 
   struct Peer {
     std::string id;  // routing id
     std::string name, host, build_id;
     uint32_t pid = 0, cores = 0;
-    uint32_t credit = 0;
-    bool proven = false;  // its name has delivered a counted result (see kMaxSessionItems)
-    uint32_t announced = 0;  // Hello.credit (at most kMaxSessionItems), granted once proven
-    Clock::time_point last_heard, last_sent;
-    std::vector<uint64_t> leases;
+    Clock::time_point last_heard, last_sent;  // credit, leases, proven: in the scheduler
     uint64_t evaluations = 0;
     uint64_t window_evaluations = 0;
     double rate = 0;  // EWMA evaluations per second
@@ -206,17 +177,16 @@ class Master {
   void HandleControl(const std::string& peer, const wire::ControlRequest& request);
   void Send(const std::string& peer, const wire::Envelope& e);
 
-  void Dispatch();
-  bool DispatchOne(Peer& peer, bool backups);
-  void SendWork(Peer& peer, LiveRun& run, uint32_t index);
-  void ReleaseLease(uint64_t lease_id);
-  void Requeue(LiveRun& run, uint32_t index);
+  // Sends what the scheduler assigns: queued items, and with `backups` backup copies too.
+  void Dispatch(bool backups = false);
+  void SendWork(const Assignment& a);
+  // Items whose last lease ended without a result: their attempts stored, or marked failed.
+  void Reissued(const std::vector<ItemChange>& changes);
+  static Scheduler::Limits LimitsOf(const Setup& setup);
+  static RunMode ModeOf(store::RunState state);
   void DropPeer(const std::string& peer, const std::string& why);
   void Housekeeping();
   void Rejected(const char* reason);  // a result dropped, for the metrics
-  // Items a session may hold (credit + live leases), and credit given back within that cap.
-  uint32_t SessionCap(const Peer& peer) const;
-  void AddCredit(Peer& peer, uint64_t n);
   // One log line per bad message, within kBadInputLinesPerSecond over all peers.
   void BadInput(const std::string& peer, const std::string& why);
   // Whether one more line about bad input or an unproven session fits this second's budget.
@@ -246,9 +216,7 @@ class Master {
   std::vector<int64_t> served_;  // runs this master worked on, for Summary()
   std::map<std::string, std::string> setups_by_hash_;
   std::unordered_map<std::string, Peer> peers_;
-  std::map<uint64_t, Lease> leases_;  // by id = dispatch order, oldest first
-  uint64_t next_lease_ = 1;
-  size_t rr_run_ = 0;  // fair share: the next run to serve first
+  Scheduler scheduler_;  // sessions by the same routing ids as peers_
 
   size_t batch_results_ = 0;
   Clock::time_point batch_opened_;

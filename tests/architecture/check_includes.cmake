@@ -61,6 +61,8 @@ forbid(FILES "^worker/remote/" INCLUDES "^(zmq|worker/net/)"
        WHY "evo-worker serve speaks plain TCP to controllers; the master's protocol is not its business")
 forbid(FILES "^master/evolution/" INCLUDES "^(master/(store|broker)/|zmq|sqlite3)"
        WHY "the GA is pure: no store, no network")
+forbid(FILES "^master/scheduler/" INCLUDES "^(master/(store|broker|evolution|metrics)/|common/|proto/|zmq|sqlite3|spdlog)"
+       WHY "the scheduler holds the dispatch rules alone: no sockets, store, logging or messages (time comes in as arguments)")
 forbid(FILES "^master/store/" INCLUDES "^master/(evolution|broker)/"
        WHY "the store knows rows, not the GA or the broker")
 forbid(FILES "^viewer/" INCLUDES "^(worker|master)/|^(ode/|sqlite3|zmq|httplib)"
