@@ -52,16 +52,22 @@ std::vector<double> Decode(const json::Value& series) {
 TEST(ReplayTest, RecordingKeepsTheFitnessBitsAndFitsTwoMegabytes) {
   // QuickStep too: its constraint order follows ODE's global RNG, the most fragile case.
   {
-    simloid::Setup quick = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "simulation.solver=QUICKSTEP"});
+    // The earlier IDEAL gait with its scoring rule: it lasts past the init phase under QuickStep
+    // (the shipped AX12 gait falls during it), so the recording spans the controller phase.
+    simloid::Setup quick = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "simulation.solver=QUICKSTEP",
+                                                     "servo.model=IDEAL", "task.score_after_init=true"});
+    auto old_gait = ReadGenomeForLayout(*GenomeLayoutForSetup(quick), "sine",
+                                        std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome");
+    ASSERT_TRUE(old_gait.ok()) << old_gait.error().message;
     ReplayRecorder replay;
     EpisodeOptions options;
     options.replay = &replay;
-    auto plain = RunEpisode(quick, ShippedGait(quick), 3);
-    auto recorded = RunEpisode(quick, ShippedGait(quick), 3, options);
+    auto plain = RunEpisode(quick, *old_gait, 3);
+    auto recorded = RunEpisode(quick, *old_gait, 3, options);
     ASSERT_TRUE(plain.ok() && recorded.ok());
     EXPECT_EQ(Bits(plain->fitness), Bits(recorded->fitness));
     EXPECT_EQ(plain->steps, recorded->steps);
-    EXPECT_GT(replay.frames(), 50u);  // past the 1 s init phase (the gait is tuned for the default solver)
+    EXPECT_GT(replay.frames(), 50u);  // past the 1 s init phase
   }
   simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=25"});
   auto genome = ShippedGait(setup);

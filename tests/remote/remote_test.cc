@@ -215,7 +215,10 @@ TEST(RemoteTest, ResetWithoutASeedPlaysEvalsDefaultEpisode) {
 }
 
 TEST(RemoteTest, ProtocolShape) {
-  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=1", "task.init_seconds=0.1"});
+  // The protocol's shape, not the physics: with half the torque and zero goals the AX12 robot
+  // falls before t = 1 (the episode ends `aborted`), so the ideal servo keeps the run to its end.
+  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=1", "task.init_seconds=0.1",
+                                                   "servo.model=IDEAL"});
   Server server(setup);
   LineClient client(server.port());
   auto greeting = client.ReadLine();

@@ -95,8 +95,13 @@ TEST(BioloidWorld, LeftAndRightBodiesStartMirrored) {
 }
 
 // "the zero pose held for 25 s at 0.01 s steps without falling (hip within 2 cm)".
-TEST(BioloidWorld, HoldsTheZeroPoseFor25Seconds) {
-  const simloid::Setup setup = DefaultSetup();
+// Both servo models; the AX-12's compliance (slope 32: full torque 9.4° from the goal) lets the
+// gravity-loaded joints sag up to about 2.5°, the ideal servo holds them within 1°.
+class HoldsTheZeroPose : public testing::TestWithParam<const char*> {};
+
+TEST_P(HoldsTheZeroPose, For25Seconds) {
+  const simloid::Setup setup = With({GetParam()});
+  const bool ax12 = setup.servo().model() == simloid::ServoModel::AX12;
   ASSERT_DOUBLE_EQ(setup.simulation().step_seconds(), 0.01);
   auto w = Make(setup, kBioloid);
   ASSERT_TRUE(w);
@@ -118,10 +123,12 @@ TEST(BioloidWorld, HoldsTheZeroPoseFor25Seconds) {
   // Upright and still: flat boards feel gravity only along their normal.
   for (double a : w->accelerometers()) EXPECT_LT(std::abs(a), 0.1);
   for (int i = 0; i < w->num_servos(); ++i) {
-    EXPECT_LT(std::abs(w->angle_rad(i)), 1 * kDeg) << w->servo_names()[i];
+    EXPECT_LT(std::abs(w->angle_rad(i)), (ax12 ? 3 : 1) * kDeg) << w->servo_names()[i];
     EXPECT_LT(std::abs(w->present_load(i)), 0.5) << w->servo_names()[i];
   }
 }
+INSTANTIATE_TEST_SUITE_P(BioloidWorld, HoldsTheZeroPose,
+                         testing::Values("servo.model=AX12", "servo.model=IDEAL"));
 
 TEST(BioloidWorld, UnweldedModelStandsToo) {
   auto w = Make(With({"robot.weld_fixed_links=false"}), kBioloid);
