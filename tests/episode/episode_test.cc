@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -379,6 +380,31 @@ TEST(Robustness, JsonReportsQuantilesAndAborts) {
   const std::string bad = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
                           "/deploy/setups/a1-sine-n2.pbtxt --suite /no/such/suite.pbtxt > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+}
+
+// --replay records the chosen trial, the same episode the report scored (issue 10).
+TEST(Robustness, ReplaysTheChosenTrial) {
+  const std::string src = SIMLOID_SOURCE_DIR;
+  const std::string path = testing::TempDir() + "robustness-replay.json";
+  std::remove(path.c_str());
+  const std::string base = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
+                           "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
+                           " --suite " + src + "/deploy/suites/standard.pbtxt --genome " + src +
+                           "/deploy/gaits/forward-sine-n2.genome";
+  json::Value r = RunJson(base + " --json --replay " + path + " --replay-trial 1");
+  ASSERT_NE(r.find("fitness"), nullptr);
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  auto doc = json::Parse(text.str());
+  ASSERT_TRUE(doc.ok()) << doc.error().message;
+  ASSERT_NE(doc->find("result"), nullptr);
+  EXPECT_EQ(Bits(doc->find("result")->find("fitness")->as_number()),
+            Bits(r.find("fitness")->as_array()[1].as_number()));
+  EXPECT_GT(doc->find("frames")->as_number(), 0);
+  // A trial that is not played is bad input, refused before any simulation.
+  EXPECT_EQ(WEXITSTATUS(std::system((base + " --replay " + path + " --replay-trial 3 > /dev/null 2>&1").c_str())), 2);
 }
 
 TEST(EpisodeTest, WrongGenomeSizeIsAnError) {

@@ -1,6 +1,7 @@
 // evo-worker robustness: one genome in N randomized worlds that evolution never meets (issue 7).
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 
@@ -12,6 +13,8 @@
 #include "worker/cli/command.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
+#include "worker/episode/replay.h"
+#include "worker/tasks/task_registry.h"
 
 namespace simloid::cli {
 namespace {
@@ -21,6 +24,8 @@ struct RobustnessOptions {
   std::string genome_path;
   std::string suite_path;
   uint32_t trials = 20;
+  std::string replay_path;
+  uint32_t replay_trial = 0;
   bool json = false;
 };
 
@@ -60,6 +65,27 @@ int RunRobustness(const RobustnessOptions& o) {
     std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
     return 2;
   }
+  // One chosen trial's replay for the viewers (`evo-worker view`, the web pages); opened before
+  // the trials so a bad path or index costs no simulation.
+  std::ofstream replay_out;
+  ReplayRecorder replay;
+  if (!o.replay_path.empty()) {
+    if (IsAnalyticTask(setup->task().type())) {
+      std::fprintf(stderr, "error: --replay: task.type %s has no physics to replay\n",
+                   setup->task().type().c_str());
+      return 2;
+    }
+    if (o.replay_trial >= o.trials) {
+      std::fprintf(stderr, "error: --replay-trial: expected a trial index below --trials (%u), got %u\n",
+                   o.trials, o.replay_trial);
+      return 2;
+    }
+    replay_out.open(o.replay_path, std::ios::trunc);
+    if (!replay_out) {
+      std::fprintf(stderr, "error: %s: cannot open replay file for writing\n", o.replay_path.c_str());
+      return 2;
+    }
+  }
   std::vector<double> fitness;
   std::vector<std::string> reasons;  // per trial, "" = no abort
   std::map<std::string, int> aborts;
@@ -68,10 +94,21 @@ int RunRobustness(const RobustnessOptions& o) {
   for (uint32_t i = 0; i < o.trials; ++i) {
     // A seed purpose of its own: these worlds never occur in a run of this setup.
     const uint64_t seed = DeriveSeed(setup->seed(), 0, i, kSeedPurposeRobustness);
-    auto r = RunEpisode(*setup, *genome, seed);
+    EpisodeOptions options;
+    const bool record = !o.replay_path.empty() && i == o.replay_trial;
+    if (record) options.replay = &replay;
+    auto r = RunEpisode(*setup, *genome, seed, options);
     if (!r) {
       std::fprintf(stderr, "error: %s\n", r.error().message.c_str());
       return 2;
+    }
+    if (record) {
+      replay.Write(replay_out, *setup, seed, *r);
+      replay_out.close();
+      if (!replay_out) {
+        std::fprintf(stderr, "error: %s: cannot write the replay\n", o.replay_path.c_str());
+        return 1;
+      }
     }
     fitness.push_back(r->fitness);
     reasons.push_back(r->aborted ? r->abort_reason : "");
@@ -135,6 +172,10 @@ const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action
   cmd->add_option("--suite", opts->suite_path,
                   "setup file whose randomization section replaces the setup's "
                   "(e.g. deploy/suites/standard.pbtxt)");
+  cmd->add_option("--replay", opts->replay_path,
+                  "write one trial for the viewers (as eval --replay) to this JSON file");
+  cmd->add_option("--replay-trial", opts->replay_trial,
+                  "which trial --replay records: its index in the JSON fitness list (default 0)");
   cmd->add_flag("--json", opts->json, "print the result as JSON");
   cmd->callback([opts, &action] { action = [opts] { return RunRobustness(*opts); }; });
 });
