@@ -27,17 +27,11 @@ struct EvalOptions {
 };
 
 // Without --genome the controller's own initial values are played (all zeros for most).
-Result<std::vector<double>> GenomeFor(const Setup& setup, const std::string& path) {
-  auto layout = GenomeLayoutForSetup(setup);
-  if (!layout) return layout.error();
-  return ReadGenomeForLayout(*layout, setup.controller().type(), path);
-}
-
 int RunEval(const EvalOptions& o) {
   int code = 0;
   auto setup = LoadSetupForCommand(o.setup, code);
   if (!setup) return code;
-  auto genome = GenomeFor(*setup, o.genome_path);
+  auto genome = ReadGenomeForSetup(*setup, o.genome_path);
   if (!genome) {
     std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
     return 2;

@@ -55,12 +55,7 @@ int RunRobustness(const RobustnessOptions& o) {
     }
     *setup->mutable_randomization() = suite->randomization();
   }
-  auto layout = GenomeLayoutForSetup(*setup);
-  if (!layout) {
-    std::fprintf(stderr, "error: %s\n", layout.error().message.c_str());
-    return 2;
-  }
-  auto genome = ReadGenomeForLayout(*layout, setup->controller().type(), o.genome_path);
+  auto genome = ReadGenomeForSetup(*setup, o.genome_path);
   if (!genome) {
     std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
     return 2;

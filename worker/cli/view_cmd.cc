@@ -31,12 +31,7 @@ int RunView(const ViewOptions& o) {
     std::fprintf(stderr, "error: task.type %s has no physics to view\n", setup->task().type().c_str());
     return 2;
   }
-  auto layout = GenomeLayoutForSetup(*setup);
-  if (!layout) {
-    std::fprintf(stderr, "error: %s\n", layout.error().message.c_str());
-    return 2;
-  }
-  auto genome = ReadGenomeForLayout(*layout, setup->controller().type(), o.genome_path);
+  auto genome = ReadGenomeForSetup(*setup, o.genome_path);
   if (!genome) {
     std::fprintf(stderr, "error: %s\n", genome.error().message.c_str());
     return 2;

@@ -49,4 +49,10 @@ Result<std::vector<double>> ReadGenomeForLayout(std::span<const Gene> layout,
   return std::move(*read);
 }
 
+Result<std::vector<double>> ReadGenomeForSetup(const Setup& setup, const std::string& path) {
+  auto layout = GenomeLayoutForSetup(setup);
+  if (!layout) return layout.error();
+  return ReadGenomeForLayout(*layout, setup.controller().type(), path);
+}
+
 }  // namespace simloid

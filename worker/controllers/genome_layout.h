@@ -29,5 +29,7 @@ Result<std::vector<double>> LiftGenome(const Setup& to, uint32_t from_harmonics,
 Result<std::vector<double>> ReadGenomeForLayout(std::span<const Gene> layout,
                                                 const std::string& controller_type,
                                                 const std::string& path);
+// The same for the controller and robot of `setup`.
+Result<std::vector<double>> ReadGenomeForSetup(const Setup& setup, const std::string& path);
 
 }  // namespace simloid
