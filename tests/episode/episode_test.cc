@@ -400,8 +400,14 @@ TEST(Robustness, ReplaysTheChosenTrial) {
   auto doc = json::Parse(text.str());
   ASSERT_TRUE(doc.ok()) << doc.error().message;
   ASSERT_NE(doc->find("result"), nullptr);
-  EXPECT_EQ(Bits(doc->find("result")->find("fitness")->as_number()),
-            Bits(r.find("fitness")->as_array()[1].as_number()));
+  const auto& trials = r.find("fitness")->as_array();
+  ASSERT_EQ(trials.size(), 3u);
+  // The worlds differ, so matching trial 1 bit for bit means trial 1 was recorded, not 0 or 2.
+  ASSERT_NE(Bits(trials[1].as_number()), Bits(trials[0].as_number()));
+  ASSERT_NE(Bits(trials[1].as_number()), Bits(trials[2].as_number()));
+  EXPECT_EQ(Bits(doc->find("result")->find("fitness")->as_number()), Bits(trials[1].as_number()));
+  EXPECT_EQ(doc->find("episode_seed")->as_string(),
+            std::to_string(DeriveSeed(Load("a1-sine-n2.pbtxt").seed(), 0, 1, kSeedPurposeRobustness)));
   EXPECT_GT(doc->find("frames")->as_number(), 0);
   // A trial that is not played is bad input, refused before any simulation.
   EXPECT_EQ(WEXITSTATUS(std::system((base + " --replay " + path + " --replay-trial 3 > /dev/null 2>&1").c_str())), 2);
