@@ -34,6 +34,7 @@ find_package(cppzmq REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(Threads REQUIRED)
 

@@ -12,9 +12,9 @@
 #include <CLI/CLI.hpp>
 #include <zmq.hpp>
 
-#include "common/genome_file.h"
 #include "common/auth/keys.h"
-#include "common/json.h"
+#include "common/genome_file.h"
+#include "common/json_io.h"
 #include "common/wire.h"
 #include "master/broker/status.h"
 #include "master/store/store.h"
@@ -106,13 +106,13 @@ Result<std::string> MasterEndpoint(const Options& o) {
 }
 
 int StatusCommand(const Options& o) {
-  json::Value doc;
+  Json doc;
   if (!o.master.empty()) {
     wire::ControlRequest req;
     req.set_command(wire::ControlRequest::STATUS);
     auto reply = Ask(o, o.master, req);
     if (!reply.ok()) return Fail(reply.error().message);
-    auto parsed = json::Parse(reply->json());
+    auto parsed = ParseJson(reply->json());
     if (!parsed.ok()) return Fail("bad status from master: " + parsed.error().message);
     doc = std::move(*parsed);
   } else {
@@ -122,7 +122,7 @@ int StatusCommand(const Options& o) {
     if (!status.ok()) return Fail(status.error().message);
     doc = std::move(*status);
   }
-  std::cout << (o.json ? json::Dump(doc) + "\n" : master::FormatStatus(doc));
+  std::cout << (o.json ? DumpJson(doc) + "\n" : master::FormatStatus(doc));
   return 0;
 }
 
@@ -143,7 +143,7 @@ int Control(const Options& o, wire::ControlRequest::Command command) {
 }
 
 // best and history read the same document from a running master (--master) or from the file.
-Result<json::Value> RunDocument(const Options& o, wire::ControlRequest::Command command) {
+Result<Json> RunDocument(const Options& o, wire::ControlRequest::Command command) {
   if (!o.master.empty()) {
     wire::ControlRequest req;
     req.set_command(command);
@@ -151,7 +151,7 @@ Result<json::Value> RunDocument(const Options& o, wire::ControlRequest::Command 
     auto reply = Ask(o, o.master, req);
     if (!reply.ok()) return reply.error();
     if (!reply->ok()) return MakeError(reply->error());
-    auto parsed = json::Parse(reply->json());
+    auto parsed = ParseJson(reply->json());
     if (!parsed.ok()) return MakeError("bad reply from " + o.master + ": " + parsed.error().message);
     return parsed;
   }
@@ -164,34 +164,34 @@ Result<json::Value> RunDocument(const Options& o, wire::ControlRequest::Command 
 int Best(const Options& o) {
   auto doc = RunDocument(o, wire::ControlRequest::BEST);
   if (!doc.ok()) return Fail(doc.error().message, 2);
-  const json::Value* genes = doc->find("genome");
-  const json::Value* fitness = doc->find("fitness");
+  const Json* genes = Member(*doc, "genome");
+  const Json* fitness = Member(*doc, "fitness");
   if (!genes || !genes->is_array() || !fitness || !fitness->is_number())
     return Fail("best: reply without fitness and genome");
   std::vector<double> genome;
-  for (const json::Value& g : genes->as_array()) {
+  for (const Json& g : *genes) {
     if (!g.is_number()) return Fail("best: a gene is not a number");
-    genome.push_back(g.as_number());
+    genome.push_back(g.get<double>());
   }
   auto text = [&](const char* key) {
-    const json::Value* v = doc->find(key);
-    return v && v->is_string() ? v->as_string() : std::string();
+    const Json* v = Member(*doc, key);
+    return v && v->is_string() ? v->get<std::string>() : std::string();
   };
   auto count = [&](const char* key) {
-    const json::Value* v = doc->find(key);
-    return v && v->is_number() ? static_cast<unsigned long long>(v->as_number()) : 0ULL;
+    const Json* v = Member(*doc, key);
+    return v && v->is_number() ? v->get<unsigned long long>() : 0ULL;
   };
   char summary[512];
   std::snprintf(summary, sizeof summary,
                 "run %llu '%s' generation %llu index %llu fitness %.17g episode seed %s",
                 count("run_id"), text("run").c_str(), count("generation"), count("index"),
-                fitness->as_number(), text("episode_seed").c_str());
+                fitness->get<double>(), text("episode_seed").c_str());
   if (!o.out.empty()) {
     if (simloid::Status s = WriteGenomeFile(o.out, genome, summary); !s.ok())
       return Fail(s.error().message);
   }
   if (o.json) {
-    std::cout << json::Dump(*doc) << "\n";
+    std::cout << DumpJson(*doc) << "\n";
   } else {
     std::printf("%s\n", summary);
     if (o.out.empty()) std::cout << FormatGenome(genome);
@@ -202,26 +202,26 @@ int Best(const Options& o) {
 int History(const Options& o) {
   auto doc = RunDocument(o, wire::ControlRequest::HISTORY);
   if (!doc.ok()) return Fail(doc.error().message, 2);
-  const json::Value* rows = doc->find("generations");
+  const Json* rows = Member(*doc, "generations");
   if (!rows || !rows->is_array()) return Fail("history: reply without generations");
   if (o.json) {
-    std::cout << json::Dump(*doc) << "\n";
+    std::cout << DumpJson(*doc) << "\n";
     return 0;
   }
   if (o.summary) {
     std::cout << master::FormatHistorySummary(*doc);
     return 0;
   }
-  auto cell = [](const json::Value& row, const char* key) {
-    const json::Value* v = row.find(key);
+  auto cell = [](const Json& row, const char* key) {
+    const Json* v = Member(row, key);
     if (!v || !v->is_number()) return std::string();
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v->as_number());
+    std::snprintf(buf, sizeof buf, "%.17g", v->get<double>());
     return std::string(buf);
   };
   // sigma: CMA-ES's step size the generation was sampled with; empty for the GA.
   std::printf("generation,best,mean,min,sigma,evaluations\n");
-  for (const json::Value& row : rows->as_array()) {
+  for (const Json& row : *rows) {
     std::printf("%s,%s,%s,%s,%s,%s\n", cell(row, "generation").c_str(), cell(row, "best").c_str(),
                 cell(row, "mean").c_str(), cell(row, "min").c_str(), cell(row, "sigma").c_str(),
                 cell(row, "evaluations").c_str());

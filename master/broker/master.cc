@@ -9,6 +9,7 @@
 #include <zmq_addon.hpp>
 
 #include "common/genome_file.h"
+#include "common/json_io.h"
 #include "common/setup_loader.h"
 #include "common/wire.h"
 #include "master/broker/status.h"
@@ -847,16 +848,14 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
   r->set_id(req.id());
   r->set_ok(true);
   switch (req.command()) {
-    case wire::ControlRequest::STATUS:
-      r->set_json(json::Dump(StatusJson(), -1));
-      break;
+    case wire::ControlRequest::STATUS: r->set_json(DumpJson(StatusJson(), -1)); break;
     case wire::ControlRequest::BEST:
     case wire::ControlRequest::HISTORY: {
       // Ended runs too: the database, not runs_, knows every run the file holds.
       auto doc = req.command() == wire::ControlRequest::BEST ? BestDocument(*store_, req.run())
                                                              : HistoryDocument(*store_, req.run());
       if (doc.ok()) {
-        r->set_json(json::Dump(*doc, -1));
+        r->set_json(DumpJson(*doc, -1));
       } else {
         r->set_ok(false);
         r->set_error(doc.error().message);
@@ -1168,7 +1167,7 @@ std::string Master::Summary() {
   return out;
 }
 
-json::Value Master::StatusJson() {
+Json Master::StatusJson() {
   std::vector<RunStatus> runs;
   auto records = store_->Runs();
   if (records.ok()) {

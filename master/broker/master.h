@@ -31,11 +31,11 @@
 #include <unordered_map>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
 #include <zmq.hpp>
 
 #include "common/auth/keys.h"
 #include "common/auth/zap.h"
-#include "common/json.h"
 #include "common/status.h"
 #include "master/evolution/ga.h"
 #include "master/evolution/optimizer.h"
@@ -107,7 +107,7 @@ class Master {
   // One line per run that this master served: best fitness, generation, index, genome.
   std::string Summary();
   // The document of `evo-ctl status --json`.
-  json::Value StatusJson();
+  nlohmann::ordered_json StatusJson();
 
  private:
   using Clock = std::chrono::steady_clock;

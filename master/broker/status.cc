@@ -9,22 +9,22 @@
 namespace simloid::master {
 namespace {
 
-json::Value Optional(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? json::Value(*v) : json::Value(nullptr);
+Json Optional(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? Json(*v) : Json(nullptr);
 }
 
-std::string Num(const json::Value* v, const char* fmt = "%.6g") {
+std::string Num(const Json* v, const char* fmt = "%.6g") {
   if (!v || !v->is_number()) return "-";
   char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v->as_number());
+  std::snprintf(buf, sizeof buf, fmt, v->get<double>());
   return buf;
 }
 
-std::string Str(const json::Value* v) { return v && v->is_string() ? v->as_string() : "-"; }
+std::string Str(const Json* v) { return v && v->is_string() ? v->get<std::string>() : "-"; }
 
-std::string Duration(const json::Value* v) {
+std::string Duration(const Json* v) {
   if (!v || !v->is_number()) return "-";
-  const double s = v->as_number();
+  const double s = v->get<double>();
   char buf[64];
   if (s < 120)
     std::snprintf(buf, sizeof buf, "%.0fs", s);
@@ -75,49 +75,49 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   return s;
 }
 
-json::Value StatusDocument(const std::vector<RunStatus>& runs,
-                           const std::vector<WorkerStatus>& workers, const std::string& source) {
-  json::Array run_list;
+Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<WorkerStatus>& workers,
+                    const std::string& source) {
+  Json run_list = Json::array();
   for (const RunStatus& r : runs) {
-    json::Value v = json::Object{};
-    v.set("id", r.id);
-    v.set("name", r.name);
-    v.set("state", r.state);
-    v.set("stop_reason", r.stop_reason);
-    v.set("generation", r.generation);
-    v.set("max_generations", r.max_generations);
-    v.set("population", r.population);
-    v.set("best_fitness", Optional(r.best_fitness));
-    v.set("mean_fitness", Optional(r.mean_fitness));
-    v.set("evaluations", r.evaluations);
-    v.set("duplicates", r.duplicates);
-    v.set("evals_per_second", r.evals_per_second);
-    v.set("seconds_to_limit", Optional(r.seconds_to_limit));
-    v.set("algorithm", r.algorithm);
-    v.set("sigma", Optional(r.sigma));
-    v.set("restarts", static_cast<uint64_t>(r.restarts));
+    Json v = Json::object();
+    v["id"] = r.id;
+    v["name"] = r.name;
+    v["state"] = r.state;
+    v["stop_reason"] = r.stop_reason;
+    v["generation"] = r.generation;
+    v["max_generations"] = r.max_generations;
+    v["population"] = r.population;
+    v["best_fitness"] = Optional(r.best_fitness);
+    v["mean_fitness"] = Optional(r.mean_fitness);
+    v["evaluations"] = r.evaluations;
+    v["duplicates"] = r.duplicates;
+    v["evals_per_second"] = r.evals_per_second;
+    v["seconds_to_limit"] = Optional(r.seconds_to_limit);
+    v["algorithm"] = r.algorithm;
+    v["sigma"] = Optional(r.sigma);
+    v["restarts"] = static_cast<uint64_t>(r.restarts);
     run_list.push_back(std::move(v));
   }
-  json::Array worker_list;
+  Json worker_list = Json::array();
   for (const WorkerStatus& w : workers) {
-    json::Value v = json::Object{};
-    v.set("name", w.name);
-    v.set("host", w.host);
-    v.set("build_id", w.build_id);
-    v.set("in_flight", static_cast<uint64_t>(w.in_flight));
-    v.set("evaluations", w.evaluations);
-    v.set("evals_per_second", w.evals_per_second);
-    v.set("last_contact_seconds", w.last_contact_seconds);
+    Json v = Json::object();
+    v["name"] = w.name;
+    v["host"] = w.host;
+    v["build_id"] = w.build_id;
+    v["in_flight"] = static_cast<uint64_t>(w.in_flight);
+    v["evaluations"] = w.evaluations;
+    v["evals_per_second"] = w.evals_per_second;
+    v["last_contact_seconds"] = w.last_contact_seconds;
     worker_list.push_back(std::move(v));
   }
-  json::Value doc = json::Object{};
-  doc.set("source", source);
-  doc.set("runs", std::move(run_list));
-  doc.set("workers", std::move(worker_list));
+  Json doc = Json::object();
+  doc["source"] = source;
+  doc["runs"] = std::move(run_list);
+  doc["workers"] = std::move(worker_list);
   return doc;
 }
 
-Result<json::Value> StatusFromStore(store::Store& store) {
+Result<Json> StatusFromStore(store::Store& store) {
   auto runs = store.Runs();
   if (!runs.ok()) return runs.error();
   std::vector<RunStatus> statuses;
@@ -140,7 +140,7 @@ Result<json::Value> StatusFromStore(store::Store& store) {
   return StatusDocument(statuses, attached, "db");
 }
 
-Result<json::Value> BestDocument(store::Store& store, const std::string& run_key) {
+Result<Json> BestDocument(store::Store& store, const std::string& run_key) {
   auto run = store.FindRun(run_key);
   if (!run.ok()) return run.error();
   auto best = store.Best(run->id);
@@ -148,93 +148,96 @@ Result<json::Value> BestDocument(store::Store& store, const std::string& run_key
   if (!best->has_value())
     return MakeError("run '" + run->name + "' has no completed generation yet");
   const store::BestRecord& b = **best;
-  json::Array genome(b.genome.begin(), b.genome.end());
-  json::Value v = json::Object{};
-  v.set("run", run->name);
-  v.set("run_id", run->id);
-  v.set("fitness", b.fitness);
-  v.set("genome", std::move(genome));
-  v.set("generation", b.generation);
-  v.set("index", static_cast<uint64_t>(b.index));
-  // A string: JSON numbers are doubles and would lose the low bits of a 64-bit seed.
-  v.set("episode_seed", std::to_string(b.episode_seed));
+  Json genome = b.genome;
+  Json v = Json::object();
+  v["run"] = run->name;
+  v["run_id"] = run->id;
+  v["fitness"] = b.fitness;
+  v["genome"] = std::move(genome);
+  v["generation"] = b.generation;
+  v["index"] = static_cast<uint64_t>(b.index);
+  // A decimal string although the JSON library writes a uint64 exactly: seeds use all 64 bits,
+  // and readers in JavaScript (the web pages, the viewer) round numbers above 2^53. The same
+  // string as `evo-worker eval --json` and replay files print, so one can be passed to
+  // --episode-seed as it is.
+  v["episode_seed"] = std::to_string(b.episode_seed);
   return v;
 }
 
-Result<json::Value> HistoryDocument(store::Store& store, const std::string& run_key) {
+Result<Json> HistoryDocument(store::Store& store, const std::string& run_key) {
   auto run = store.FindRun(run_key);
   if (!run.ok()) return run.error();
   auto generations = store.Generations(run->id);
   if (!generations.ok()) return generations.error();
-  auto number = [](const std::optional<double>& v) { return v ? json::Value(*v) : json::Value(); };
-  json::Array rows;
+  auto number = [](const std::optional<double>& v) { return v ? Json(*v) : Json(); };
+  Json rows = Json::array();
   for (const store::GenerationRecord& g : *generations) {
     if (g.state != store::GenerationState::kDone) continue;
-    json::Value row = json::Object{};
-    row.set("generation", g.generation);
-    row.set("best", number(g.best));
-    row.set("mean", number(g.mean));
-    row.set("min", number(g.min));
-    row.set("sigma", number(g.sigma));
-    row.set("evaluations", g.evaluations);
+    Json row = Json::object();
+    row["generation"] = g.generation;
+    row["best"] = number(g.best);
+    row["mean"] = number(g.mean);
+    row["min"] = number(g.min);
+    row["sigma"] = number(g.sigma);
+    row["evaluations"] = g.evaluations;
     rows.push_back(std::move(row));
   }
-  json::Value v = json::Object{};
-  v.set("run", run->name);
-  v.set("run_id", run->id);
-  v.set("generations", std::move(rows));
+  Json v = Json::object();
+  v["run"] = run->name;
+  v["run_id"] = run->id;
+  v["generations"] = std::move(rows);
   return v;
 }
 
-std::string FormatStatus(const json::Value& doc) {
+std::string FormatStatus(const Json& doc) {
   std::string out;
   char line[512];
   std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n", "run",
                 "name", "state", "generation", "best", "mean", "evaluations", "evals/s",
                 "to limit");
   out += line;
-  if (const json::Value* runs = doc.find("runs"); runs && runs->is_array()) {
-    for (const json::Value& r : runs->as_array()) {
-      const std::string gen = Num(r.find("generation"), "%.0f") + "/" +
-                              Num(r.find("max_generations"), "%.0f");
+  if (const Json* runs = Member(doc, "runs"); runs && runs->is_array()) {
+    for (const Json& r : *runs) {
+      const std::string gen =
+          Num(Member(r, "generation"), "%.0f") + "/" + Num(Member(r, "max_generations"), "%.0f");
       std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n",
-                    Num(r.find("id"), "%.0f").c_str(), Str(r.find("name")).c_str(),
-                    Str(r.find("state")).c_str(), gen.c_str(), Num(r.find("best_fitness")).c_str(),
-                    Num(r.find("mean_fitness")).c_str(), Num(r.find("evaluations"), "%.0f").c_str(),
-                    Num(r.find("evals_per_second"), "%.1f").c_str(),
-                    Duration(r.find("seconds_to_limit")).c_str());
+                    Num(Member(r, "id"), "%.0f").c_str(), Str(Member(r, "name")).c_str(),
+                    Str(Member(r, "state")).c_str(), gen.c_str(),
+                    Num(Member(r, "best_fitness")).c_str(), Num(Member(r, "mean_fitness")).c_str(),
+                    Num(Member(r, "evaluations"), "%.0f").c_str(),
+                    Num(Member(r, "evals_per_second"), "%.1f").c_str(),
+                    Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;
     }
   }
-  const json::Value* workers = doc.find("workers");
-  const size_t n = workers && workers->is_array() ? workers->as_array().size() : 0;
+  const Json* workers = Member(doc, "workers");
+  const size_t n = workers && workers->is_array() ? workers->size() : 0;
   std::snprintf(line, sizeof line, "\n%zu worker%s attached\n", n, n == 1 ? "" : "s");
   out += line;
   if (n) {
     std::snprintf(line, sizeof line, "%-28s %-16s %9s %11s %9s %12s\n", "worker", "host",
                   "in flight", "evaluations", "evals/s", "last contact");
     out += line;
-    for (const json::Value& w : workers->as_array()) {
+    for (const Json& w : *workers) {
       std::snprintf(line, sizeof line, "%-28s %-16s %9s %11s %9s %11ss\n",
-                    Str(w.find("name")).c_str(), Str(w.find("host")).c_str(),
-                    Num(w.find("in_flight"), "%.0f").c_str(),
-                    Num(w.find("evaluations"), "%.0f").c_str(),
-                    Num(w.find("evals_per_second"), "%.1f").c_str(),
-                    Num(w.find("last_contact_seconds"), "%.1f").c_str());
+                    Str(Member(w, "name")).c_str(), Str(Member(w, "host")).c_str(),
+                    Num(Member(w, "in_flight"), "%.0f").c_str(),
+                    Num(Member(w, "evaluations"), "%.0f").c_str(),
+                    Num(Member(w, "evals_per_second"), "%.1f").c_str(),
+                    Num(Member(w, "last_contact_seconds"), "%.1f").c_str());
       out += line;
     }
   }
   return out;
 }
 
-std::string FormatHistorySummary(const json::Value& doc) {
-  const json::Value* rows = doc.find("generations");
-  if (!rows || !rows->is_array() || rows->as_array().empty())
-    return "no completed generation yet\n";
-  const json::Array& gens = rows->as_array();
-  auto num = [](const json::Value& row, const char* key) {
-    const json::Value* v = row.find(key);
-    return v && v->is_number() ? v->as_number() : std::nan("");
+std::string FormatHistorySummary(const Json& doc) {
+  const Json* rows = Member(doc, "generations");
+  if (!rows || !rows->is_array() || rows->empty()) return "no completed generation yet\n";
+  const Json& gens = *rows;
+  auto num = [](const Json& row, const char* key) {
+    const Json* v = Member(row, key);
+    return v && v->is_number() ? v->get<double>() : std::nan("");
   };
   // Sparkline of the best so far per generation, at most 64 columns (a column is the best
   // over its slice of generations), scaled between the lowest and highest value shown.

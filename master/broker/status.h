@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/status.h"
 #include "master/store/store.h"
 
@@ -38,30 +38,30 @@ RunStatus RunStatusFromRecord(const store::RunRecord& record);
 
 // {"source": ..., "runs": [...], "workers": [...]}. Per run: name, state, generation,
 // best_fitness, mean_fitness, evaluations, evals_per_second (+ id, max_generations, ...).
-json::Value StatusDocument(const std::vector<RunStatus>& runs,
-                           const std::vector<WorkerStatus>& workers, const std::string& source);
+Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<WorkerStatus>& workers,
+                    const std::string& source);
 
 // Status read from the database alone (read-only connection): workers are those attached at
 // their last refresh and heard from within kAttachedWindowSeconds.
 inline constexpr double kAttachedWindowSeconds = 15;
-Result<json::Value> StatusFromStore(store::Store& store);
+Result<Json> StatusFromStore(store::Store& store);
 
 // `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index",
 // "episode_seed" (decimal string)}; an
 // Error when the run is unknown or has no completed generation yet. Genes survive the JSON
-// round trip bit for bit (17 significant digits).
-Result<json::Value> BestDocument(store::Store& store, const std::string& run_key);
+// round trip bit for bit (shortest round-trip form).
+Result<Json> BestDocument(store::Store& store, const std::string& run_key);
 
 // `evo-ctl history RUN`: {"run", "run_id", "generations": [{generation, best, mean, min}]} over
 // the completed generations, oldest first.
-Result<json::Value> HistoryDocument(store::Store& store, const std::string& run_key);
+Result<Json> HistoryDocument(store::Store& store, const std::string& run_key);
 
 // The human-readable table of a status document.
-std::string FormatStatus(const json::Value& status);
+std::string FormatStatus(const Json& status);
 
 // `evo-ctl history --summary`: the best fitness per generation as a sparkline of unicode
 // blocks, then a table of about eight rows (generation, evaluations so far, best, mean,
 // sigma) with 3-4 significant digits, for a person rather than a program.
-std::string FormatHistorySummary(const json::Value& history);
+std::string FormatHistorySummary(const Json& history);
 
 }  // namespace simloid::master

@@ -6,7 +6,7 @@
 #include <ctime>
 #include <regex>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_loader.h"
 #include "master/broker/status.h"
 
@@ -198,21 +198,21 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
   }
   if (runs->empty()) t += "<tr><td colspan=\"10\" class=\"dim\">No runs in this file yet.</td></tr>";
   t += "</tbody></table></section>";
-  const json::Value* workers = status->find("workers");
+  const Json* workers = Member(*status, "workers");
   t += "<section class=\"card\"><h2>Workers attached</h2>";
-  if (!workers || !workers->is_array() || workers->as_array().empty()) {
+  if (!workers || !workers->is_array() || workers->empty()) {
     t += "<p class=\"dim\" id=\"workers\">None attached now.</p>";
   } else {
     t += "<table class=\"list\" id=\"workers\"><thead><tr><th>name</th><th>host</th>"
          "<th class=\"num\">evaluations</th><th class=\"num\">evals/s</th><th>build</th></tr></thead><tbody>";
-    for (const json::Value& w : workers->as_array()) {
+    for (const Json& w : *workers) {
       auto str = [&](const char* k) {
-        const json::Value* v = w.find(k);
-        return v && v->is_string() ? v->as_string() : std::string();
+        const Json* v = Member(w, k);
+        return v && v->is_string() ? v->get<std::string>() : std::string();
       };
       auto num = [&](const char* k) {
-        const json::Value* v = w.find(k);
-        return v && v->is_number() ? v->as_number() : 0.0;
+        const Json* v = Member(w, k);
+        return v && v->is_number() ? v->get<double>() : 0.0;
       };
       t += "<tr><td>" + Escape(str("name")) + "</td><td>" + Escape(str("host")) +
            "</td><td class=\"num\">" + Fixed(num("evaluations"), 0) + "</td><td class=\"num\">" +
@@ -443,29 +443,28 @@ Response HistoryJson(store::Store& store, const std::string& run_key) {
   auto run = store.FindRun(run_key);
   if (!run.ok()) {
     Response e = StoreError(store, run.error(), "run " + run_key);
-    return {e.status, "application/json", json::Dump(json::Object{{"error", run.error().message}}, -1)};
+    return {e.status, "application/json", DumpJson(Json{{"error", run.error().message}}, -1)};
   }
   auto generations = store.Generations(run->id);
   if (!generations.ok())
-    return {503, "application/json", json::Dump(json::Object{{"error", generations.error().message}}, -1)};
+    return {503, "application/json", DumpJson(Json{{"error", generations.error().message}}, -1)};
   History h = Downsample(*generations);
-  json::Array rows;
-  rows.reserve(h.points.size());
+  Json rows = Json::array();
   for (const auto& p : h.points) {
-    json::Value row{json::Object{}};
-    row.set("generation", p.generation);
-    row.set("best", p.best ? json::Value(*p.best) : json::Value());
-    row.set("mean", p.mean ? json::Value(*p.mean) : json::Value());
-    row.set("min", p.min ? json::Value(*p.min) : json::Value());
+    Json row = Json::object();
+    row["generation"] = p.generation;
+    row["best"] = p.best ? Json(*p.best) : Json();
+    row["mean"] = p.mean ? Json(*p.mean) : Json();
+    row["min"] = p.min ? Json(*p.min) : Json();
     rows.push_back(std::move(row));
   }
-  json::Value doc{json::Object{}};
-  doc.set("run", run->name);
-  doc.set("run_id", run->id);
-  doc.set("generations", static_cast<uint64_t>(h.generations));
-  doc.set("bucket", static_cast<uint64_t>(h.bucket));
-  doc.set("points", std::move(rows));
-  return {200, "application/json", json::Dump(doc, -1)};
+  Json doc = Json::object();
+  doc["run"] = run->name;
+  doc["run_id"] = run->id;
+  doc["generations"] = static_cast<uint64_t>(h.generations);
+  doc["bucket"] = static_cast<uint64_t>(h.bucket);
+  doc["points"] = std::move(rows);
+  return {200, "application/json", DumpJson(doc, -1)};
 }
 
 }  // namespace simloid::web

@@ -6,7 +6,7 @@
 
 #include <httplib.h>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "master/broker/status.h"
 #include "master/store/store.h"
 #include "master/web/pages.h"
@@ -23,7 +23,7 @@ void Send(httplib::Response& res, const Response& r) {
 }
 
 Response JsonError(int status, const std::string& message) {
-  return {status, "application/json", json::Dump(json::Object{{"error", message}}, -1)};
+  return {status, "application/json", DumpJson(Json{{"error", message}}, -1)};
 }
 
 bool ParseNumber(const std::string& text, uint64_t& out) {
@@ -82,7 +82,7 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     with_store(res, true, [&](store::Store& st) -> Response {
       auto doc = master::StatusFromStore(st);
       if (!doc.ok()) return JsonError(503, doc.error().message);
-      return {200, "application/json", json::Dump(*doc, -1)};
+      return {200, "application/json", DumpJson(*doc, -1)};
     });
   });
   http.Get(R"(/runs/([^/]+))", [=](const httplib::Request& req, httplib::Response& res) {
@@ -143,10 +143,10 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
       }
       if (state.kind == K::kFailed) return JsonError(500, state.error);
       if (state.kind == K::kBusy) return JsonError(503, state.error);
-      json::Value doc{json::Object{}};
-      doc.set("state", state.kind == K::kRunning ? "simulating" : "queued");
-      doc.set("position", static_cast<uint64_t>(state.ahead));
-      return {202, "application/json", json::Dump(doc, -1)};
+      Json doc = Json::object();
+      doc["state"] = state.kind == K::kRunning ? "simulating" : "queued";
+      doc["position"] = static_cast<uint64_t>(state.ahead);
+      return {202, "application/json", DumpJson(doc, -1)};
     });
   });
   http.Get(R"(/assets/([A-Za-z0-9_.-]+))", [](const httplib::Request& req, httplib::Response& res) {

@@ -10,7 +10,7 @@
 #include <sys/wait.h>
 #include <vector>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_loader.h"
 #include "tests/scratch_dir.h"
 #include "worker/robot/robot_model.h"
@@ -84,21 +84,21 @@ TEST(GenomeCommand, JsonLayoutOfTheThesisSetups) {
   for (const Case& c : cases) {
     Output o = RunWorker("genome --setup " + kSetups + c.setup + " --json");
     ASSERT_EQ(o.exit_code, 0) << c.setup << ": " << o.err;
-    auto v = json::Parse(o.out);
+    auto v = ParseJson(o.out);
     ASSERT_TRUE(v.ok()) << v.error().message;
-    ASSERT_NE(v->find("size"), nullptr);
-    EXPECT_EQ(v->find("size")->as_number(), c.size) << c.setup;
-    const json::Array& genes = v->find("genes")->as_array();
+    ASSERT_TRUE(v->contains("size"));
+    EXPECT_EQ(v->at("size").get<double>(), c.size) << c.setup;
+    const Json& genes = v->at("genes");
     ASSERT_EQ(genes.size(), static_cast<size_t>(c.size));
-    for (const json::Value& g : genes)
-      for (const char* key : {"name", "min", "max", "init"}) EXPECT_NE(g.find(key), nullptr);
+    for (const Json& g : genes)
+      for (const char* key : {"name", "min", "max", "init"}) EXPECT_TRUE(g.contains(key));
   }
   Output neural = RunWorker("genome --setup " + kSetups + "a3-neural.pbtxt --json");
-  auto v = json::Parse(neural.out);
-  const json::Array& genes = v->find("genes")->as_array();
-  EXPECT_EQ(genes[1].find("name")->as_string(), "osc.w12");
-  EXPECT_EQ(genes[1].find("init")->as_number(), 0.7);
-  EXPECT_EQ(genes[1].find("min")->as_number(), -4);
+  auto v = ParseJson(neural.out);
+  const Json& genes = v->at("genes");
+  EXPECT_EQ(genes[1].at("name").get<std::string>(), "osc.w12");
+  EXPECT_EQ(genes[1].at("init").get<double>(), 0.7);
+  EXPECT_EQ(genes[1].at("min").get<double>(), -4);
   // The human-readable table names genes too.
   Output table = RunWorker("genome --setup " + kSetups + "a1-sine-n2.pbtxt");
   EXPECT_EQ(table.exit_code, 0);

@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
@@ -78,7 +78,7 @@ TEST(EpisodeTest, QuickStepIsDeterministicAfterOtherEpisodes) {
 }
 
 // `evo-worker eval --json ARGS` in a process of its own, its output parsed.
-json::Value EvalInOtherProcess(const std::string& args) {
+Json EvalInOtherProcess(const std::string& args) {
   const std::string cmd = std::string(EVO_WORKER_PATH) + " eval --json " + args;
   std::string out;
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
@@ -89,10 +89,10 @@ json::Value EvalInOtherProcess(const std::string& args) {
   char buf[4096];
   size_t n;
   while ((n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
-  auto parsed = json::Parse(out);
-  if (!parsed.ok() || !parsed->find("fitness")) {
+  auto parsed = ParseJson(out);
+  if (!parsed.ok() || !parsed->contains("fitness")) {
     ADD_FAILURE() << cmd << " printed: " << out;
-    return json::Object{{"fitness", json::Value(-1.0)}, {"steps", json::Value(0)}};
+    return Json{{"fitness", -1.0}, {"steps", 0}};
   }
   return *parsed;
 }
@@ -105,41 +105,42 @@ TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
                                               "simulation.solver_iterations=40"};
   std::string args = std::string("--setup ") + SIMLOID_SOURCE_DIR + "/deploy/setups/stand.pbtxt";
   for (const std::string& o : overrides) args += " --set " + o;
-  json::Value a = EvalInOtherProcess(args), b = EvalInOtherProcess(args);
+  Json a = EvalInOtherProcess(args), b = EvalInOtherProcess(args);
   // JSON numbers are written shortest-round-trip, so equal text means equal bits.
-  EXPECT_EQ(Bits(a.find("fitness")->as_number()), Bits(b.find("fitness")->as_number()));
-  EXPECT_EQ(a.find("steps")->as_number(), b.find("steps")->as_number());
+  EXPECT_EQ(Bits(a.at("fitness").get<double>()), Bits(b.at("fitness").get<double>()));
+  EXPECT_EQ(a.at("steps").get<double>(), b.at("steps").get<double>());
   simloid::Setup setup = Load("stand.pbtxt", overrides);
   const uint64_t run_seed = EpisodeSeed(setup.seed(), false, 0);
-  ASSERT_EQ(a.find("episode_seed")->as_string(), std::to_string(run_seed));
+  ASSERT_EQ(a.at("episode_seed").get<std::string>(), std::to_string(run_seed));
   auto here = RunEpisode(setup, {}, run_seed);
   ASSERT_TRUE(here.ok());
-  EXPECT_EQ(Bits(here->fitness), Bits(a.find("fitness")->as_number()));
+  EXPECT_EQ(Bits(here->fitness), Bits(a.at("fitness").get<double>()));
 
-  json::Value seeded = EvalInOtherProcess(args + " --episode-seed 7");
+  Json seeded = EvalInOtherProcess(args + " --episode-seed 7");
   auto here7 = RunEpisode(setup, {}, 7);
   ASSERT_TRUE(here7.ok());
-  EXPECT_EQ(Bits(here7->fitness), Bits(seeded.find("fitness")->as_number()));
+  EXPECT_EQ(Bits(here7->fitness), Bits(seeded.at("fitness").get<double>()));
 }
 
 // The README's gait command: the shipped Sine N2 genome walks at least 1 m in 10 s without
 // falling or leaving the line, and the walk is the same bits here as in another process.
 TEST(EpisodeTest, ShippedGaitWalksOneMetreInTenSeconds) {
   const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
-  json::Value r = EvalInOtherProcess(std::string("--setup ") + SIMLOID_SOURCE_DIR +
-                                     "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=10"
-                                     " --genome " + genome_path);
-  ASSERT_TRUE(r.find("aborted") && r.find("abort_reason"));
-  EXPECT_FALSE(r.find("aborted")->as_bool()) << r.find("abort_reason")->as_string();
-  EXPECT_GE(r.find("fitness")->as_number(), 1.0);
-  EXPECT_EQ(r.find("sim_seconds")->as_number(), 11.0);  // 1 s init + 10 s walking
+  Json r = EvalInOtherProcess(std::string("--setup ") + SIMLOID_SOURCE_DIR +
+                              "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=10"
+                              " --genome " +
+                              genome_path);
+  ASSERT_TRUE(r.contains("aborted") && r.contains("abort_reason"));
+  EXPECT_FALSE(r.at("aborted").get<bool>()) << r.at("abort_reason").get<std::string>();
+  EXPECT_GE(r.at("fitness").get<double>(), 1.0);
+  EXPECT_EQ(r.at("sim_seconds").get<double>(), 11.0);  // 1 s init + 10 s walking
 
   simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10"});
   auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine", genome_path);
   ASSERT_TRUE(genome.ok()) << genome.error().message;
   auto here = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
   ASSERT_TRUE(here.ok()) << here.error().message;
-  EXPECT_EQ(Bits(here->fitness), Bits(r.find("fitness")->as_number()));
+  EXPECT_EQ(Bits(here->fitness), Bits(r.at("fitness").get<double>()));
 }
 
 TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
@@ -353,29 +354,30 @@ TEST(RobustFitness, IndividualsOfAGenerationMeetTheSameWorlds) {
   EXPECT_EQ(AggregateFitness(e, {1, 2, 6}), 3.0);
 }
 
-json::Value RunJson(const std::string& cmd) {
+Json RunJson(const std::string& cmd) {
   std::string out;
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
   char buf[4096];
   size_t n;
   while (p && (n = fread(buf, 1, sizeof buf, p.get())) > 0) out.append(buf, n);
-  auto v = json::Parse(out);
+  auto v = ParseJson(out);
   EXPECT_TRUE(v.ok()) << cmd << "\n" << out;
-  return v.ok() ? *v : json::Value();
+  return v.ok() ? *v : Json();
 }
 
 TEST(Robustness, JsonReportsQuantilesAndAborts) {
   const std::string src = SIMLOID_SOURCE_DIR;
-  json::Value r = RunJson(std::string(EVO_WORKER_PATH) + " robustness --json --setup " + src +
-                          "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
-                          " --suite " + src + "/deploy/suites/standard.pbtxt");
+  Json r = RunJson(std::string(EVO_WORKER_PATH) + " robustness --json --setup " + src +
+                   "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
+                   " --suite " +
+                   src + "/deploy/suites/standard.pbtxt");
   for (const char* key : {"trials", "mean", "min", "max", "q10", "q50", "q90", "no_abort_fraction",
                           "aborts", "fitness", "abort_reasons", "build_id"})
-    EXPECT_NE(r.find(key), nullptr) << key;
-  ASSERT_NE(r.find("fitness"), nullptr);
-  EXPECT_EQ(r.find("fitness")->as_array().size(), 3u);
-  EXPECT_EQ(r.find("trials")->as_number(), 3);
-  EXPECT_LE(r.find("min")->as_number(), r.find("q50")->as_number());
+    EXPECT_TRUE(r.contains(key)) << key;
+  ASSERT_TRUE(r.contains("fitness"));
+  EXPECT_EQ(r.at("fitness").size(), 3u);
+  EXPECT_EQ(r.at("trials").get<double>(), 3);
+  EXPECT_LE(r.at("min").get<double>(), r.at("q50").get<double>());
   // A bad suite is bad input.
   const std::string bad = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
                           "/deploy/setups/a1-sine-n2.pbtxt --suite /no/such/suite.pbtxt > /dev/null 2>&1";
@@ -391,24 +393,25 @@ TEST(Robustness, ReplaysTheChosenTrial) {
                            "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
                            " --suite " + src + "/deploy/suites/standard.pbtxt --genome " + src +
                            "/deploy/gaits/forward-sine-n2.genome";
-  json::Value r = RunJson(base + " --json --replay " + path + " --replay-trial 1");
-  ASSERT_NE(r.find("fitness"), nullptr);
+  Json r = RunJson(base + " --json --replay " + path + " --replay-trial 1");
+  ASSERT_TRUE(r.contains("fitness"));
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
   std::stringstream text;
   text << in.rdbuf();
-  auto doc = json::Parse(text.str());
+  auto doc = ParseJson(text.str());
   ASSERT_TRUE(doc.ok()) << doc.error().message;
-  ASSERT_NE(doc->find("result"), nullptr);
-  const auto& trials = r.find("fitness")->as_array();
+  ASSERT_TRUE(doc->contains("result"));
+  const auto& trials = r.at("fitness");
   ASSERT_EQ(trials.size(), 3u);
   // The worlds differ, so matching trial 1 bit for bit means trial 1 was recorded, not 0 or 2.
-  ASSERT_NE(Bits(trials[1].as_number()), Bits(trials[0].as_number()));
-  ASSERT_NE(Bits(trials[1].as_number()), Bits(trials[2].as_number()));
-  EXPECT_EQ(Bits(doc->find("result")->find("fitness")->as_number()), Bits(trials[1].as_number()));
-  EXPECT_EQ(doc->find("episode_seed")->as_string(),
-            std::to_string(DeriveSeed(Load("a1-sine-n2.pbtxt").seed(), 0, 1, kSeedPurposeRobustness)));
-  EXPECT_GT(doc->find("frames")->as_number(), 0);
+  ASSERT_NE(Bits(trials[1].get<double>()), Bits(trials[0].get<double>()));
+  ASSERT_NE(Bits(trials[1].get<double>()), Bits(trials[2].get<double>()));
+  EXPECT_EQ(Bits(doc->at("result").at("fitness").get<double>()), Bits(trials[1].get<double>()));
+  EXPECT_EQ(
+      doc->at("episode_seed").get<std::string>(),
+      std::to_string(DeriveSeed(Load("a1-sine-n2.pbtxt").seed(), 0, 1, kSeedPurposeRobustness)));
+  EXPECT_GT(doc->at("frames").get<double>(), 0);
   // A trial that is not played is bad input, refused before any simulation.
   EXPECT_EQ(WEXITSTATUS(std::system((base + " --replay " + path + " --replay-trial 3 > /dev/null 2>&1").c_str())), 2);
 }

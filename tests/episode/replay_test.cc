@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "tests/scratch_dir.h"
@@ -42,10 +42,10 @@ uint64_t Bits(double d) {
 }
 
 // Running sums of one delta-coded series.
-std::vector<double> Decode(const json::Value& series) {
+std::vector<double> Decode(const Json& series) {
   std::vector<double> out;
   double sum = 0;
-  for (const auto& v : series.as_array()) out.push_back(sum += v.as_number());
+  for (const auto& v : series) out.push_back(sum += v.get<double>());
   return out;
 }
 
@@ -85,26 +85,26 @@ TEST(ReplayTest, RecordingKeepsTheFitnessBitsAndFitsTwoMegabytes) {
   replay.Write(out, setup, seed, *recorded);
   const std::string text = out.str();
   EXPECT_LT(text.size(), 2u << 20) << "a 25 s replay must stay well under 2 MB";
-  auto doc = json::Parse(text);
+  auto doc = ParseJson(text);
   ASSERT_TRUE(doc.ok()) << doc.error().message;
-  EXPECT_EQ(doc->find("format")->as_string(), "simloid-replay");
+  EXPECT_EQ(doc->at("format").get<std::string>(), "simloid-replay");
   const double sim_seconds = recorded->sim_seconds;  // up to 1 s init + 25 s
-  const size_t frames = static_cast<size_t>(doc->find("frames")->as_number());
+  const size_t frames = static_cast<size_t>(doc->at("frames").get<double>());
   EXPECT_EQ(frames, static_cast<size_t>(std::llround(sim_seconds * 50)) + 1);
-  EXPECT_EQ(doc->find("links")->as_array().size(), 28u);
-  EXPECT_EQ(doc->find("servos")->as_array().size(), 19u);
+  EXPECT_EQ(doc->at("links").size(), 28u);
+  EXPECT_EQ(doc->at("servos").size(), 19u);
   // The hip series ends where the walk ended (0.1 mm units): the shipped gait walks forward.
-  std::vector<double> hip_x = Decode(doc->find("hip")->as_array()[0]);
+  std::vector<double> hip_x = Decode(doc->at("hip")[0]);
   ASSERT_EQ(hip_x.size(), frames);
   EXPECT_GT(hip_x.back() * 1e-4 - hip_x.front() * 1e-4, 1.0);
   // Quaternions decode to unit length.
-  const auto& pelvis = doc->find("pose")->as_array()[0].as_array();
+  const auto& pelvis = doc->at("pose")[0];
   double n2 = 0;
   for (int k = 3; k < 7; ++k) n2 += std::pow(Decode(pelvis[k]).back() * 1e-4, 2);
   EXPECT_NEAR(n2, 1.0, 1e-3);
   // Feet touch the floor at some frames and leave it at others: the gait steps.
   size_t left_down = 0;
-  for (const auto& c : doc->find("contact")->find("left")->as_array()) left_down += c.as_number() > 0;
+  for (const auto& c : doc->at("contact").at("left")) left_down += c.get<double>() > 0;
   EXPECT_GT(left_down, frames / 10);
   EXPECT_LT(left_down, frames);
 }
@@ -120,9 +120,9 @@ TEST(ReplayTest, FiftyFramesPerSecondWhateverTheStep) {
     ASSERT_TRUE(r.ok()) << r.error().message;
     std::ostringstream out;
     replay.Write(out, setup, 1, *r);
-    auto doc = json::Parse(out.str());
+    auto doc = ParseJson(out.str());
     ASSERT_TRUE(doc.ok());
-    std::vector<double> t = Decode(*doc->find("t"));
+    std::vector<double> t = Decode(doc->at("t"));
     // 1.5 s at 50 fps: frames 0..75, and the final state when it falls between two frames.
     ASSERT_GE(t.size(), 76u) << step;
     ASSERT_LE(t.size(), 77u) << step;
@@ -152,17 +152,17 @@ TEST(ReplayTest, EvalWritesTheReplayWithTheSameFitness) {
   std::string with, without;
   ASSERT_EQ(RunCommand(base + " --replay " + file, &with), 0) << with;
   ASSERT_EQ(RunCommand(base, &without), 0) << without;
-  auto a = json::Parse(with), b = json::Parse(without);
+  auto a = ParseJson(with), b = ParseJson(without);
   ASSERT_TRUE(a.ok() && b.ok()) << with << without;
-  EXPECT_EQ(Bits(a->find("fitness")->as_number()), Bits(b->find("fitness")->as_number()));
+  EXPECT_EQ(Bits(a->at("fitness").get<double>()), Bits(b->at("fitness").get<double>()));
   std::ifstream in(file);
   std::stringstream text;
   text << in.rdbuf();
-  auto doc = json::Parse(text.str());
+  auto doc = ParseJson(text.str());
   ASSERT_TRUE(doc.ok()) << doc.error().message;
-  EXPECT_EQ(Bits(doc->find("result")->find("fitness")->as_number()),
-            Bits(a->find("fitness")->as_number()));
-  EXPECT_EQ(doc->find("episode_seed")->as_string(), a->find("episode_seed")->as_string());
+  EXPECT_EQ(Bits(doc->at("result").at("fitness").get<double>()),
+            Bits(a->at("fitness").get<double>()));
+  EXPECT_EQ(doc->at("episode_seed").get<std::string>(), a->at("episode_seed").get<std::string>());
 
   std::string err;
   EXPECT_EQ(RunCommand(base + " --replay /nonexistent-dir/x.json 2>&1", &err), 2);

@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 #include <zmq.hpp>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "master/store/store.h"
 #include "proto/protocol.pb.h"
 #include "tests/integration/process.h"
@@ -287,12 +287,12 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
                       (ref_dir / "master").string(), 60s);
   ASSERT_EQ(r.code, 0) << r.err;
   const CmaOutcome ref = CollectCma(ref_dir, ref_db);
-  auto doc = json::Parse(ref.status);
+  auto doc = ParseJson(ref.status);
   ASSERT_TRUE(doc.ok()) << ref.status;
-  const json::Value& run = doc->find("runs")->as_array().at(0);
-  EXPECT_EQ(run.find("algorithm")->as_string(), "CMA_ES");
-  EXPECT_TRUE(run.find("sigma")->is_number());
-  EXPECT_GE(run.find("restarts")->as_number(), 1) << "the setup should cross an IPOP restart";
+  const Json& run = doc->at("runs").at(0);
+  EXPECT_EQ(run.at("algorithm").get<std::string>(), "CMA_ES");
+  EXPECT_TRUE(run.at("sigma").is_number());
+  EXPECT_GE(run.at("restarts").get<double>(), 1) << "the setup should cross an IPOP restart";
   EXPECT_NE(ref.history.find("generation,best,mean,min,sigma"), std::string::npos);
 
   const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
@@ -809,15 +809,16 @@ evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN 
   auto written = RunCommand({kCtl, "--db", db, "best", "physics-it", "--out", genome},
                             (dir_ / "best_out").string());
   ASSERT_EQ(written.code, 0) << written.err;
-  auto stored = json::Parse(best[0]);
+  auto stored = ParseJson(best[0]);
   ASSERT_TRUE(stored.ok()) << best[0];
-  auto replay = RunCommand({kWorker, "eval", "--setup", WriteSetup(dir_, setup), "--genome", genome,
-                            "--episode-seed", stored->find("episode_seed")->as_string(), "--json"},
-                           (dir_ / "replay").string());
+  auto replay =
+      RunCommand({kWorker, "eval", "--setup", WriteSetup(dir_, setup), "--genome", genome,
+                  "--episode-seed", stored->at("episode_seed").get<std::string>(), "--json"},
+                 (dir_ / "replay").string());
   ASSERT_EQ(replay.code, 0) << replay.err;
-  auto replayed = json::Parse(replay.out);
+  auto replayed = ParseJson(replay.out);
   ASSERT_TRUE(replayed.ok()) << replay.out;
-  EXPECT_EQ(json::Dump(*replayed->find("fitness")), json::Dump(*stored->find("fitness")));
+  EXPECT_EQ(DumpJson(replayed->at("fitness")), DumpJson(stored->at("fitness")));
 }
 
 }  // namespace

@@ -14,7 +14,7 @@
 #include <httplib.h>
 #include <zmq.hpp>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "proto/protocol.pb.h"
 #include "tests/integration/process.h"
 
@@ -120,12 +120,12 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
 
   const Output status = RunCommand({kBin + "/evo-ctl", "--db", db, "status", "--json"},
                                    (dir / "status").string());
-  auto doc = json::Parse(status.out);
+  auto doc = ParseJson(status.out);
   ASSERT_TRUE(doc.ok()) << status.out;
-  const json::Value& run = doc->find("runs")->as_array().at(0);
-  EXPECT_EQ(s.samples["simloid_evaluations_total"], run.find("evaluations")->as_number());
+  const Json& run = doc->at("runs").at(0);
+  EXPECT_EQ(s.samples["simloid_evaluations_total"], run.at("evaluations").get<double>());
   EXPECT_EQ(s.samples[R"(simloid_run_best_fitness{run="1",name="metrics-it"})"],
-            run.find("best_fitness")->as_number());
+            run.at("best_fitness").get<double>());
   EXPECT_EQ(s.samples[R"(simloid_results_rejected_total{reason="not_leased"})"], 1);
   EXPECT_EQ(s.samples["simloid_workers_connected"], 1);
   EXPECT_EQ(s.samples["simloid_leases_in_flight"], 0);

@@ -8,7 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/genome_file.h"
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "tests/integration/process.h"
@@ -464,11 +464,11 @@ TEST(RemoteTest, ServeBinaryMatchesEvalBinary) {
                                    "--episode-seed", "12", "--json"},
                                   ScratchPath("eval"));
   ASSERT_EQ(eval.code, 0) << eval.err;
-  auto parsed = json::Parse(eval.out);
+  auto parsed = ParseJson(eval.out);
   ASSERT_TRUE(parsed.ok());
-  const json::Value* fitness = parsed->find("fitness");
+  const Json* fitness = Member(*parsed, "fitness");
   ASSERT_TRUE(fitness != nullptr && fitness->is_number()) << eval.out;
-  const double eval_fitness = fitness->as_number();
+  const double eval_fitness = fitness->get<double>();
 
   testing::Process serve({EVO_WORKER_PATH, "serve", "--setup", setup_path, "--set",
                           "task.episode_seconds=3", "--listen", "127.0.0.1:0"},

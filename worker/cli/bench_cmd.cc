@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
 #include "simloid/build_info.h"
@@ -71,17 +71,17 @@ int RunBench(const BenchOptions& o) {
   double bare = o.steps / best_bare;
   double rtf = full * setup->simulation().step_seconds();
   if (o.json) {
-    json::Value v{json::Object{}};
-    v.set("steps_per_second", full);
-    v.set("bare_ode_steps_per_second", bare);
-    v.set("ratio", full / bare);
-    v.set("real_time_factor", rtf);
-    v.set("step_seconds", setup->simulation().step_seconds());
-    v.set("solver", Simulation::Solver_Name(setup->simulation().solver()));
-    v.set("steps_per_round", o.steps);
-    v.set("rounds", o.rounds);
-    v.set("build_id", build::kBuildId);
-    std::cout << json::Dump(v) << "\n";
+    Json v = Json::object();
+    v["steps_per_second"] = full;
+    v["bare_ode_steps_per_second"] = bare;
+    v["ratio"] = full / bare;
+    v["real_time_factor"] = rtf;
+    v["step_seconds"] = setup->simulation().step_seconds();
+    v["solver"] = Simulation::Solver_Name(setup->simulation().solver());
+    v["steps_per_round"] = o.steps;
+    v["rounds"] = o.rounds;
+    v["build_id"] = build::kBuildId;
+    std::cout << DumpJson(v) << "\n";
   } else {
     std::printf("full episode loop   %8.0f steps/s (real-time factor %.1f at %.3f s steps)\n", full,
                 rtf, setup->simulation().step_seconds());

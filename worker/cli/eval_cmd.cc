@@ -4,7 +4,7 @@
 #include <iostream>
 #include <optional>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/seeds.h"
 #include "common/setup_cli.h"
 #include "simloid/build_info.h"
@@ -97,29 +97,31 @@ int RunEval(const EvalOptions& o) {
   double steps_per_second = result->wall_seconds > 0 ? result->steps / result->wall_seconds : 0;
   double real_time_factor = result->wall_seconds > 0 ? result->sim_seconds / result->wall_seconds : 0;
   if (o.json) {
-    json::Value v{json::Object{}};
-    v.set("fitness", result->fitness);
-    v.set("sim_seconds", result->sim_seconds);
-    v.set("steps", result->steps);
-    v.set("aborted", result->aborted);
-    v.set("abort_reason", result->abort_reason);
-    v.set("wall_seconds", result->wall_seconds);
-    v.set("steps_per_second", steps_per_second);
-    v.set("real_time_factor", real_time_factor);
-    v.set("peak_power_w", result->peak_power_w);
-    v.set("energy_j", result->energy_j);
-    v.set("cost_of_transport", result->cost_of_transport);  // null when it did not move
-    v.set("torque_saturation", result->torque_saturation);
-    v.set("task_fitness", result->task_fitness);
+    Json v = Json::object();
+    v["fitness"] = result->fitness;
+    v["sim_seconds"] = result->sim_seconds;
+    v["steps"] = result->steps;
+    v["aborted"] = result->aborted;
+    v["abort_reason"] = result->abort_reason;
+    v["wall_seconds"] = result->wall_seconds;
+    v["steps_per_second"] = steps_per_second;
+    v["real_time_factor"] = real_time_factor;
+    v["peak_power_w"] = result->peak_power_w;
+    v["energy_j"] = result->energy_j;
+    v["cost_of_transport"] = result->cost_of_transport;  // null when it did not move
+    v["torque_saturation"] = result->torque_saturation;
+    v["task_fitness"] = result->task_fitness;
     if (!episode_fitness.empty()) {
-      json::Array all;
-      for (double f : episode_fitness) all.emplace_back(f);
-      v.set("episode_fitness", all);
+      Json all = Json::array();
+      for (double f : episode_fitness) all.push_back(f);
+      v["episode_fitness"] = all;
     }
-    v.set("setup", setup->name());
-    v.set("episode_seed", std::to_string(episode_seed));  // a string: 64 bits do not fit a double
-    v.set("build_id", build::kBuildId);
-    std::cout << json::Dump(v) << "\n";
+    v["setup"] = setup->name();
+    // A decimal string, as in `evo-ctl best --json` and replay files: seeds use all 64 bits,
+    // and JavaScript (the viewer reads replay headers) rounds numbers above 2^53.
+    v["episode_seed"] = std::to_string(episode_seed);
+    v["build_id"] = build::kBuildId;
+    std::cout << DumpJson(v) << "\n";
   } else {
     std::printf("setup          %s\n", setup->name().c_str());
     std::printf("episode seed   %llu\n", static_cast<unsigned long long>(episode_seed));

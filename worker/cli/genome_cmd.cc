@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_cli.h"
 #include "worker/cli/command.h"
 #include "worker/controllers/controller_registry.h"
@@ -26,19 +26,19 @@ int RunGenome(const GenomeOptions& o) {
     return 2;
   }
   if (o.json) {
-    json::Array genes;
+    Json genes = Json::array();
     for (const Gene& g : *layout) {
-      json::Value gene{json::Object{}};
-      gene.set("name", g.name);
-      gene.set("min", g.min);
-      gene.set("max", g.max);
-      gene.set("init", g.init);
+      Json gene = Json::object();
+      gene["name"] = g.name;
+      gene["min"] = g.min;
+      gene["max"] = g.max;
+      gene["init"] = g.init;
       genes.push_back(std::move(gene));
     }
-    json::Value v{json::Object{}};
-    v.set("size", static_cast<uint64_t>(layout->size()));
-    v.set("genes", std::move(genes));
-    std::cout << json::Dump(v) << "\n";
+    Json v = Json::object();
+    v["size"] = static_cast<uint64_t>(layout->size());
+    v["genes"] = std::move(genes);
+    std::cout << DumpJson(v) << "\n";
     return 0;
   }
   std::printf("controller %s: %zu genes\n", setup->controller().type().c_str(), layout->size());

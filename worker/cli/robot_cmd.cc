@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_loader.h"
 #include "worker/cli/command.h"
 #include "worker/robot/robot_model.h"
@@ -30,7 +30,7 @@ const char* ShapeName(sim::Shape::Type t) {
   return "?";
 }
 
-json::Value Vec(const Eigen::Vector3d& v) { return json::Array{v.x(), v.y(), v.z()}; }
+Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 int RunRobot(const RobotOptions& o) {
   // The default is the model the default setup simulates, found the way setups find it.
@@ -50,75 +50,76 @@ int RunRobot(const RobotOptions& o) {
   const Eigen::Vector3d com = m.CenterOfMass(poses);
   const double shoulder = m.ShoulderHeight();
 
-  json::Array bodies, geoms, servos, boards;
+  Json bodies = Json::array(), geoms = Json::array(), servos = Json::array(),
+       boards = Json::array();
   for (size_t l = 0; l < m.links().size(); ++l) {
     const sim::Link& link = m.links()[l];
     if (link.mass <= 0) continue;
-    json::Value b{json::Object{}};
-    b.set("name", link.name);
-    b.set("mass_kg", link.mass);
-    b.set("com_m", Vec(poses[l] * link.com));
-    b.set("geoms", static_cast<int>(link.collisions.size()));
+    Json b = Json::object();
+    b["name"] = link.name;
+    b["mass_kg"] = link.mass;
+    b["com_m"] = Vec(poses[l] * link.com);
+    b["geoms"] = static_cast<int>(link.collisions.size());
     bodies.push_back(std::move(b));
     for (const sim::Shape& s : link.collisions) {
-      json::Value g{json::Object{}};
-      g.set("link", link.name);
-      g.set("type", ShapeName(s.type));
-      if (s.type == sim::Shape::Type::kBox) g.set("size_m", Vec(s.size));
-      if (s.type != sim::Shape::Type::kBox) g.set("radius_m", s.radius);
-      if (s.type == sim::Shape::Type::kCylinder) g.set("length_m", s.length);
-      g.set("center_m", Vec(poses[l] * s.origin.translation()));
+      Json g = Json::object();
+      g["link"] = link.name;
+      g["type"] = ShapeName(s.type);
+      if (s.type == sim::Shape::Type::kBox) g["size_m"] = Vec(s.size);
+      if (s.type != sim::Shape::Type::kBox) g["radius_m"] = s.radius;
+      if (s.type == sim::Shape::Type::kCylinder) g["length_m"] = s.length;
+      g["center_m"] = Vec(poses[l] * s.origin.translation());
       geoms.push_back(std::move(g));
     }
   }
   for (const sim::Servo& s : m.servos()) {
     const sim::Joint& j = m.joints()[s.joint];
-    json::Value v{json::Object{}};
-    v.set("name", s.name);
-    v.set("axis", Vec(poses[j.child].linear() * s.axis));
-    v.set("lower", s.lower);
-    v.set("upper", s.upper);
-    v.set("parent", m.links()[j.parent].name);
-    v.set("child", m.links()[j.child].name);
+    Json v = Json::object();
+    v["name"] = s.name;
+    v["axis"] = Vec(poses[j.child].linear() * s.axis);
+    v["lower"] = s.lower;
+    v["upper"] = s.upper;
+    v["parent"] = m.links()[j.parent].name;
+    v["child"] = m.links()[j.child].name;
     servos.push_back(std::move(v));
   }
   for (const sim::AccelBoard& b : m.accelerometers()) {
-    json::Value v{json::Object{}};
-    v.set("name", b.name);
+    Json v = Json::object();
+    v["name"] = b.name;
     const Eigen::Isometry3d frame = poses[b.link] * b.offset;
-    v.set("position_m", Vec(frame.translation()));
-    v.set("x_axis", Vec(frame.linear().col(0)));
-    v.set("y_axis", Vec(frame.linear().col(1)));
+    v["position_m"] = Vec(frame.translation());
+    v["x_axis"] = Vec(frame.linear().col(0));
+    v["y_axis"] = Vec(frame.linear().col(1));
     boards.push_back(std::move(v));
   }
 
   if (o.json) {
-    json::Value v{json::Object{}};
-    v.set("model", path);
-    v.set("bodies", std::move(bodies));
-    v.set("geoms", std::move(geoms));
-    v.set("servos", std::move(servos));
-    v.set("accelerometers", std::move(boards));
-    v.set("mass_kg", m.total_mass());
-    v.set("shoulder_height_m", shoulder);  // null when the model has no shoulders
-    v.set("com_m", Vec(com));
-    json::Array notes;
+    Json v = Json::object();
+    v["model"] = path;
+    v["bodies"] = std::move(bodies);
+    v["geoms"] = std::move(geoms);
+    v["servos"] = std::move(servos);
+    v["accelerometers"] = std::move(boards);
+    v["mass_kg"] = m.total_mass();
+    v["shoulder_height_m"] = shoulder;  // null when the model has no shoulders
+    v["com_m"] = Vec(com);
+    Json notes = Json::array();
     for (const auto& n : m.notes()) notes.push_back(n);
-    v.set("notes", std::move(notes));
-    std::cout << json::Dump(v) << "\n";
+    v["notes"] = std::move(notes);
+    std::cout << DumpJson(v) << "\n";
     return 0;
   }
 
   std::printf("model  %s (%s)\n", path.c_str(), m.name().c_str());
   std::printf("\nbodies (%zu links with mass)\n", bodies.size());
   for (const auto& b : bodies) {
-    std::printf("  %-22s %8.4f kg  %d geoms\n", b.find("name")->as_string().c_str(),
-                b.find("mass_kg")->as_number(), static_cast<int>(b.find("geoms")->as_number()));
+    std::printf("  %-22s %8.4f kg  %d geoms\n", b.at("name").get<std::string>().c_str(),
+                b.at("mass_kg").get<double>(), b.at("geoms").get<int>());
   }
   std::printf("\ngeoms  %zu (", geoms.size());
   int boxes = 0, cylinders = 0, spheres = 0;
   for (const auto& g : geoms) {
-    const std::string& t = g.find("type")->as_string();
+    const std::string& t = g.at("type").get_ref<const std::string&>();
     boxes += t == "box";
     cylinders += t == "cylinder";
     spheres += t == "sphere";

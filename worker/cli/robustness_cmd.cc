@@ -5,7 +5,7 @@
 #include <iostream>
 #include <map>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/seeds.h"
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
@@ -121,29 +121,29 @@ int RunRobustness(const RobustnessOptions& o) {
   const double mean = sum / static_cast<double>(fitness.size());
   const double no_abort = static_cast<double>(clean) / static_cast<double>(fitness.size());
   if (o.json) {
-    json::Value v{json::Object{}};
-    v.set("trials", static_cast<uint64_t>(o.trials));
-    v.set("mean", mean);
-    v.set("min", sorted.front());
-    v.set("max", sorted.back());
-    v.set("q10", Quantile(sorted, 0.1));
-    v.set("q50", Quantile(sorted, 0.5));
-    v.set("q90", Quantile(sorted, 0.9));
-    v.set("no_abort_fraction", no_abort);
-    json::Value by_reason{json::Object{}};
-    for (const auto& [reason, n] : aborts) by_reason.set(reason, n);
-    v.set("aborts", by_reason);
-    json::Array all;
-    for (double f : fitness) all.emplace_back(f);
-    v.set("fitness", all);
-    json::Array why;
-    for (const auto& reason : reasons) why.emplace_back(reason);
-    v.set("abort_reasons", why);
-    v.set("setup", setup->name());
-    v.set("suite", o.suite_path);
-    v.set("wall_seconds", wall);
-    v.set("build_id", build::kBuildId);
-    std::cout << json::Dump(v) << "\n";
+    Json v = Json::object();
+    v["trials"] = static_cast<uint64_t>(o.trials);
+    v["mean"] = mean;
+    v["min"] = sorted.front();
+    v["max"] = sorted.back();
+    v["q10"] = Quantile(sorted, 0.1);
+    v["q50"] = Quantile(sorted, 0.5);
+    v["q90"] = Quantile(sorted, 0.9);
+    v["no_abort_fraction"] = no_abort;
+    Json by_reason = Json::object();
+    for (const auto& [reason, n] : aborts) by_reason[reason] = n;
+    v["aborts"] = by_reason;
+    Json all = Json::array();
+    for (double f : fitness) all.push_back(f);
+    v["fitness"] = all;
+    Json why = Json::array();
+    for (const auto& reason : reasons) why.push_back(reason);
+    v["abort_reasons"] = why;
+    v["setup"] = setup->name();
+    v["suite"] = o.suite_path;
+    v["wall_seconds"] = wall;
+    v["build_id"] = build::kBuildId;
+    std::cout << DumpJson(v) << "\n";
   } else {
     std::printf("setup          %s\n", setup->name().c_str());
     std::printf("trials         %u\n", o.trials);

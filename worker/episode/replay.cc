@@ -5,7 +5,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "common/json.h"
+#include "common/json_io.h"
 #include "common/setup_loader.h"
 #include "simloid/build_info.h"
 #include "worker/episode/episode_runner.h"
@@ -162,44 +162,45 @@ void ReplayRecorder::Record(EpisodeRunner& runner) {
 
 void ReplayRecorder::Write(std::ostream& out, const Setup& setup, uint64_t episode_seed,
                            const EpisodeResult& result) const {
-  json::Value header{json::Object{}};
-  header.set("setup", setup.name());
-  header.set("setup_hash", SetupHash(setup));
-  header.set("task", setup.task().type());
-  header.set("controller", setup.controller().type());
-  header.set("episode_seed", std::to_string(episode_seed));
-  header.set("build_id", build::kBuildId);
-  header.set("fps", kFramesPerSecond);
-  header.set("step_seconds", setup.simulation().step_seconds());
-  header.set("init_seconds", setup.task().init_seconds());
-  header.set("episode_seconds", setup.task().episode_seconds());
-  json::Value r{json::Object{}};
-  r.set("fitness", result.fitness);
-  r.set("sim_seconds", result.sim_seconds);
-  r.set("steps", result.steps);
-  r.set("aborted", result.aborted);
-  r.set("abort_reason", result.abort_reason);
-  r.set("wall_seconds", result.wall_seconds);
-  header.set("result", r);
-  json::Value units{json::Object{}};
-  units.set("position", kPositionUnit);
-  units.set("quaternion", kQuaternionUnit);
-  units.set("angle", kAngleUnit);
-  units.set("torque", kTorqueUnit);
-  units.set("time", kTimeUnit);
-  header.set("units", units);
+  Json header = Json::object();
+  header["setup"] = setup.name();
+  header["setup_hash"] = SetupHash(setup);
+  header["task"] = setup.task().type();
+  header["controller"] = setup.controller().type();
+  // A decimal string: viewer/assets/replay.js reads it, and JavaScript rounds above 2^53.
+  header["episode_seed"] = std::to_string(episode_seed);
+  header["build_id"] = build::kBuildId;
+  header["fps"] = kFramesPerSecond;
+  header["step_seconds"] = setup.simulation().step_seconds();
+  header["init_seconds"] = setup.task().init_seconds();
+  header["episode_seconds"] = setup.task().episode_seconds();
+  Json r = Json::object();
+  r["fitness"] = result.fitness;
+  r["sim_seconds"] = result.sim_seconds;
+  r["steps"] = result.steps;
+  r["aborted"] = result.aborted;
+  r["abort_reason"] = result.abort_reason;
+  r["wall_seconds"] = result.wall_seconds;
+  header["result"] = r;
+  Json units = Json::object();
+  units["position"] = kPositionUnit;
+  units["quaternion"] = kQuaternionUnit;
+  units["angle"] = kAngleUnit;
+  units["torque"] = kTorqueUnit;
+  units["time"] = kTimeUnit;
+  header["units"] = units;
   // The header's members, then the large arrays written directly (no tree of 300,000 values).
-  std::string head = json::Dump(header, -1);
+  std::string head = DumpJson(header, -1);
   head.pop_back();  // the closing brace
   out << "{\"format\":\"simloid-replay\",\"version\":1," << head.substr(1);
   out << ",\"frames\":" << t_.size();
   out << ",\"links\":[";
   for (size_t l = 0; l < links_.size(); ++l)
-    out << (l ? "," : "") << "{\"name\":" << json::Dump(json::Value(links_[l].name), -1)
+    out << (l ? "," : "") << "{\"name\":" << DumpJson(Json(links_[l].name), -1)
         << ",\"shapes\":" << links_[l].shapes_json << "}";
   out << "],\"servos\":[";
   for (size_t i = 0; i < servo_names_.size(); ++i)
-    out << (i ? "," : "") << "{\"name\":" << json::Dump(json::Value(servo_names_[i]), -1)
+    out << (i ? "," : "") << "{\"name\":" << DumpJson(Json(servo_names_[i]), -1)
         << ",\"lower\":" << Num(servo_lower_[i]) << ",\"upper\":" << Num(servo_upper_[i])
         << ",\"torque_limit\":" << Num(servo_torque_limit_[i]) << "}";
   out << "],\"floor_boxes\":" << floor_json_;
