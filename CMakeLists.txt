@@ -36,6 +36,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tinyxml2 REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 of setup files (common/setup_files.h)
 find_package(Threads REQUIRED)
 
 # ODE must be the double-precision build: the determinism tests compare bits and the servo

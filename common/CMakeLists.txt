@@ -17,13 +17,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS default_setup.pbt
 add_library(simloid_common STATIC
   setup_loader.cc
   setup_cli.cc
+  setup_files.cc
   genome_file.cc
   json_io.cc
   wire.cc
   ${CMAKE_CURRENT_BINARY_DIR}/default_setup.cc)
 target_include_directories(simloid_common PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(simloid_common PUBLIC simloid_proto CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE simloid_warnings)
+  PRIVATE OpenSSL::Crypto simloid_warnings)
 target_compile_definitions(simloid_common PRIVATE
   SIMLOID_MODELS_DIR="${CMAKE_SOURCE_DIR}/worker/models")
 add_subdirectory(auth)

@@ -15,6 +15,8 @@
 #include "common/auth/keys.h"
 #include "common/genome_file.h"
 #include "common/json_io.h"
+#include "common/setup_files.h"
+#include "common/setup_loader.h"
 #include "common/wire.h"
 #include "master/broker/status.h"
 #include "master/store/store.h"
@@ -270,6 +272,35 @@ int Keygen(Options o) {
   return 0;
 }
 
+// The run's setup as stored, with every file it names by hash written beside it under
+// files/HEX and the field pointing there, so `evo-worker eval --setup DIR/setup.pbtxt` replays
+// the run's episodes on any machine, bit for bit.
+int ExportSetup(const Options& o) {
+  namespace fs = std::filesystem;
+  auto store = OpenDb(o);
+  if (!store) return Fail(store.error().message, 2);
+  auto run = (*store)->FindRun(o.run);
+  if (!run) return Fail(run.error().message, 2);
+  auto setup = ParseSetupText(run->setup_text, "run " + std::to_string(run->id));
+  if (!setup) return Fail(setup.error().message);
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) return Fail(o.out + ": cannot create the folder: " + ec.message(), 2);
+  auto files = WriteSetupFilesInto(*setup, o.out, [&](const std::string& hash) {
+    return (*store)->File(hash);
+  });
+  if (!files) return Fail(files.error().message);
+  const fs::path setup_path = fs::path(o.out) / "setup.pbtxt";
+  std::ofstream out(setup_path);
+  out << "# run " << run->id << " '" << run->name << "' (setup " << run->setup_hash
+      << "), exported by evo-ctl export-setup\n"
+      << SetupToText(*setup);
+  if (!out) return Fail(setup_path.string() + ": cannot write");
+  std::printf("%s (%d files under %s)\n", setup_path.c_str(), *files,
+              (fs::path(o.out) / "files").c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -368,6 +399,11 @@ int main(int argc, char** argv) {
   keygen->add_option("--operator", o.operator_names,
                      "Add an operator key of this name (repeatable; a new DIR gets 'operator')");
   keygen->callback([&] { code = Keygen(o); });
+  auto* export_setup = app.add_subcommand(
+      "export-setup", "Write a run's setup and the files it names into a folder");
+  export_setup->add_option("RUN", o.run, "Run name or number")->required();
+  export_setup->add_option("--out", o.out, "Folder for setup.pbtxt and files/")->required();
+  export_setup->callback([&] { code = ExportSetup(o); });
 
   try {
     app.parse(argc, argv);

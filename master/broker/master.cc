@@ -10,6 +10,7 @@
 
 #include "common/genome_file.h"
 #include "common/json_io.h"
+#include "common/setup_files.h"
 #include "common/setup_loader.h"
 #include "common/wire.h"
 #include "master/broker/status.h"
@@ -18,6 +19,10 @@
 
 namespace simloid::master {
 namespace {
+
+// Error results in a row that pause a run; below kMaxAttempts, so no individual is given up
+// because of a cause outside its genome.
+constexpr uint32_t kErrorsBeforePause = 3;
 
 using std::chrono::duration;
 using std::chrono::duration_cast;
@@ -150,9 +155,34 @@ Status Master::LoadRuns() {
   return CommitBatch();
 }
 
-Status Master::LoadRun(const store::RunRecord& record) {
+Status Master::LoadRun(const store::RunRecord& stored) {
+  store::RunRecord record = stored;
   auto setup = ParseSetupText(record.setup_text, "run " + std::to_string(record.id));
   if (!setup.ok()) return setup.error();
+  // A run added before files travelled with setups (schema < 5) names paths. Its files are
+  // read now, once, as AddRun reads them, and it names them by hash from here on; the seeds
+  // do not depend on the setup's hash, so its results keep their bits. Written to the file
+  // only once the run has loaded.
+  std::map<std::string, std::string> read_from_paths;
+  if (SetupFileRefs(*setup).size() != SetupFileFields(*setup).size()) {
+    auto files = BundleSetupFiles(*setup);
+    if (!files.ok()) {
+      return MakeError(files.error().message + " (the run was added before setups carried "
+                       "their files, so they are read from its paths when it resumes)");
+    }
+    read_from_paths = std::move(*files);
+    for (const auto& [hash, content] : read_from_paths) {
+      if (Status s = PutSetupFile(hash, content); !s.ok()) return s.error();
+    }
+    record.setup_text = SetupToText(*setup);
+    record.setup_hash = SetupHash(*setup);
+  }
+  for (const std::string& h : SetupFileRefs(*setup)) {
+    if (HasSetupFile(h)) continue;
+    auto content = store_->File(h);
+    if (!content.ok()) return content.error();
+    if (Status s = PutSetupFile(h, std::move(*content)); !s.ok()) return s.error();
+  }
   auto layout = LayoutFor(*setup);
   if (!layout.ok()) return layout.error();
   auto inds = store_->Individuals(record.id, record.generation);
@@ -205,6 +235,17 @@ Status Master::LoadRun(const store::RunRecord& record) {
     starts.push_back({ind.state == Individual::State::kPending, i.attempts});
     run.individuals.push_back(std::move(ind));
   }
+  if (!read_from_paths.empty()) {
+    for (const auto& [hash, content] : read_from_paths) {
+      if (Status s = store_->PutFile(hash, content); !s.ok()) return s.error();
+    }
+    if (Status s = store_->UpdateRunSetup(record.id, record.setup_text, record.setup_hash); !s.ok())
+      return s.error();
+    spdlog::warn("run {} '{}': its setup named {} file(s) by path (added before schema 5); read "
+                 "them now, they travel by content from here on (setup {} -> {})",
+                 record.id, record.name, read_from_paths.size(), stored.setup_hash,
+                 record.setup_hash);
+  }
   const int64_t id = record.id;
   scheduler_.AddRun(id, ModeOf(record.state), LimitsOf(run.setup));
   scheduler_.StartGeneration(id, run.generation, starts);
@@ -221,7 +262,11 @@ Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
   const Init& init = setup.evolution().init();
   std::vector<double> genome;
   if (init.type() == Init::GENOME_FILE) {
-    auto g = ReadGenomeFile(init.genome_file());
+    auto g = IsFileRef(init.genome_file()) ? [&]() -> Result<std::vector<double>> {
+      auto text = ReadSetupFile(init.genome_file(), "evolution.init.genome_file");
+      if (!text.ok()) return text.error();
+      return ParseGenomeText(*text, "evolution.init.genome_file " + init.genome_file().substr(0, 19));
+    }() : ReadGenomeFile(init.genome_file());
     if (!g.ok()) return g.error();
     genome = std::move(*g);
   } else if (init.type() == Init::RUN_BEST) {
@@ -242,8 +287,16 @@ Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
   return std::move(*lifted);
 }
 
-Result<int64_t> Master::AddRun(const Setup& setup) {
-  if (Status s = ValidateSetup(setup, "setup"); !s.ok()) return s.error();
+Result<int64_t> Master::AddRun(const Setup& given) {
+  if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
+  // Every file the setup names is read now, once, and named by its hash from here on: the
+  // run's setup text and hash cover the contents, and no worker reads a path of its own.
+  Setup setup = given;
+  auto files = BundleSetupFiles(setup);
+  if (!files.ok()) return files.error();
+  for (const auto& [hash, content] : *files) {
+    if (Status s = PutSetupFile(hash, content); !s.ok()) return s.error();
+  }
   auto layout = LayoutFor(setup);
   if (!layout.ok()) return layout.error();
   auto base = StartingGenome(setup);
@@ -263,6 +316,9 @@ Result<int64_t> Master::AddRun(const Setup& setup) {
 
   // The run, its generation 0 and its start event: one transaction.
   if (Status s = EnsureBatch(); !s.ok()) return s.error();
+  for (const auto& [hash, content] : *files) {
+    if (Status s = store_->PutFile(hash, content); !s.ok()) return s.error();
+  }
   auto id = store_->AddRun(record);
   if (!id.ok()) return id.error();
   record.id = *id;
@@ -421,6 +477,12 @@ Status Master::CompleteGeneration(LiveRun& run) {
 
 Status Master::SetRunState(LiveRun& run, store::RunState state, const std::string& reason) {
   run.record.state = state;
+  if (state == store::RunState::kRunning) {
+    // A resume retries: the failing streak starts over.
+    run.errors_in_a_row = 0;
+    run.first_error.clear();
+    run.record.error.clear();
+  }
   run.dirty = true;
   scheduler_.SetMode(run.record.id, ModeOf(state));
   if (!run.record.live()) {
@@ -636,7 +698,18 @@ void Master::Handle(const std::string& peer, const wire::Envelope& e) {
       wire::Envelope reply;
       auto it = setups_by_hash_.find(e.setup_request().hash());
       reply.mutable_setup_reply()->set_hash(e.setup_request().hash());
-      if (it != setups_by_hash_.end()) reply.mutable_setup_reply()->set_text(it->second);
+      if (it != setups_by_hash_.end()) {
+        reply.mutable_setup_reply()->set_text(it->second);
+        // The files travel with the setup (each registered when its run was added or loaded).
+        auto parsed = ParseSetupText(it->second, "setup " + it->first);
+        for (const std::string& h : parsed.ok() ? SetupFileRefs(*parsed) : std::vector<std::string>{}) {
+          auto content = ReadSetupFile(FileRef(h), "setup " + it->first);
+          if (!content.ok()) continue;  // the worker reports the missing file
+          auto* f = reply.mutable_setup_reply()->add_files();
+          f->set_sha256(h);
+          f->set_content(std::move(*content));
+        }
+      }
       Send(peer, reply);
       break;
     }
@@ -761,9 +834,21 @@ void Master::HandleResult(const std::string& peer_id, const wire::Result& r) {
     // Counted as an attempt; the lease release re-queues it.
     spdlog::warn("{} on {}: episode failed: {}", worker, net::KeyName(r.key()), r.error());
     Rejected("episode_error");
+    // Episodes that cannot run (the robot does not load, a keyframe file does not parse...)
+    // would otherwise fail every individual and "finish" the run: after a few in a row, and
+    // before any individual is given up (kMaxAttempts), the run pauses with the first error.
+    if (run.errors_in_a_row++ == 0) run.first_error = worker + ": " + r.error();
+    if (run.errors_in_a_row >= kErrorsBeforePause && run.active()) {
+      run.record.error = run.first_error;
+      spdlog::error("run {} '{}': paused after {} failed episodes in a row; first: {}",
+                    run.record.id, run.record.name, run.errors_in_a_row, run.first_error);
+      Write(SetRunState(run, store::RunState::kPaused, "failing"));
+      if (EnsureBatch().ok()) Write(store_->AddEvent(run.record.id, "error", run.first_error));
+    }
     ack();
     return;
   }
+  run.errors_in_a_row = 0;  // episodes run again
   if (ind.state != Individual::State::kPending) {
     ++run.record.duplicates;
     run.dirty = true;

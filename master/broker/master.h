@@ -137,6 +137,8 @@ class Master {
     double generation_started_at = 0;  // Unix seconds (database)
     Clock::time_point generation_started;
     bool dirty = false;                // runs row changed since the last commit
+    uint32_t errors_in_a_row = 0;      // error results since the last good one (or resume)
+    std::string first_error;           // of that streak: "WORKER: message"
     bool active() const { return record.state == store::RunState::kRunning; }
     bool live() const { return record.live(); }
   };
@@ -156,7 +158,7 @@ class Master {
   Master(MasterOptions options, std::unique_ptr<store::Store> store);
   Status Bind();
   Status LoadRuns();
-  Status LoadRun(const store::RunRecord& record);
+  Status LoadRun(const store::RunRecord& stored);
   Result<std::vector<double>> StartingGenome(const Setup& setup);
 
   // The open batch: every write goes into it; Commit() makes it durable and sends the acks.

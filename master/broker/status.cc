@@ -45,6 +45,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   s.name = r.name;
   s.state = store::StateName(r.state);
   s.stop_reason = r.stop_reason;
+  s.error = r.error;
   s.generation = r.generation;
   s.best_fitness = r.best_fitness;
   s.mean_fitness = r.mean_fitness;
@@ -84,6 +85,7 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
     v["name"] = r.name;
     v["state"] = r.state;
     v["stop_reason"] = r.stop_reason;
+    v["error"] = r.error;
     v["generation"] = r.generation;
     v["max_generations"] = r.max_generations;
     v["population"] = r.population;
@@ -208,6 +210,10 @@ std::string FormatStatus(const Json& doc) {
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;
+      if (const std::string error = Str(r.find("error")); !error.empty() && error != "-") {
+        out += "     paused by failures: " + error + "\n     (evo-ctl resume " +
+               Num(r.find("id"), "%.0f") + " retries once the cause is fixed)\n";
+      }
     }
   }
   const Json* workers = Member(doc, "workers");

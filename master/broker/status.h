@@ -15,6 +15,7 @@ namespace simloid::master {
 struct RunStatus {
   int64_t id = 0;
   std::string name, state, stop_reason;
+  std::string error;  // why the run paused itself: "WORKER: message"
   uint64_t generation = 0, max_generations = 0, population = 0;
   std::optional<double> best_fitness, mean_fitness;
   uint64_t evaluations = 0, duplicates = 0;

@@ -122,6 +122,16 @@ ALTER TABLE runs ADD COLUMN restarts INTEGER NOT NULL DEFAULT 0;
     R"sql(
 ALTER TABLE individuals ADD COLUMN episode_fitness BLOB;
 )sql",
+    // 5: the files setups name, by content; runs' setups name them "sha256:HEX"; and
+    // why a run paused itself.
+    R"sql(
+CREATE TABLE files(
+  hash       TEXT PRIMARY KEY,
+  size       INTEGER NOT NULL,
+  content    BLOB NOT NULL,
+  created_at REAL NOT NULL);
+ALTER TABLE runs ADD COLUMN error TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -278,6 +288,13 @@ class Store::Stmt {
   }
   const void* ColBlob(int i) const { return sqlite3_column_blob(s_, i); }
   int ColBytes(int i) const { return sqlite3_column_bytes(s_, i); }
+  // A BLOB as bytes (files' contents).
+  std::string ColBlobString(int i) const {
+    const void* b = sqlite3_column_blob(s_, i);
+    return b ? std::string(static_cast<const char*>(b),
+                           static_cast<size_t>(sqlite3_column_bytes(s_, i)))
+             : std::string();
+  }
   std::vector<double> ColGenome(int i) const {
     const void* b = sqlite3_column_blob(s_, i);
     return DecodeGenome(b, static_cast<size_t>(sqlite3_column_bytes(s_, i)));
@@ -578,11 +595,11 @@ Result<int64_t> Store::AddRun(const RunRecord& r) {
 Status Store::UpdateRun(const RunRecord& r) {
   SIMLOID_PREPARE(q, "UPDATE runs SET state=?, generation=?, evaluations=?, duplicates=?, "
                      "stale=?, finished_at=?, stop_reason=?, best_fitness=?, mean_fitness=?, "
-                     "evals_per_second=?, sigma=?, restarts=? WHERE id=?");
+                     "evals_per_second=?, sigma=?, restarts=?, error=? WHERE id=?");
   q.Text(StateName(r.state)).Int(AsInt(r.generation)).Int(AsInt(r.evaluations))
       .Int(AsInt(r.duplicates)).Int(AsInt(r.stale)).Real(r.finished_at).Text(r.stop_reason)
       .Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second).Real(r.sigma)
-      .Int(r.restarts).Int(r.id);
+      .Int(r.restarts).Text(r.error).Int(r.id);
   if (q.Step() != SQLITE_DONE) return SqlError("update run");
   return Status::Ok();
 }
@@ -687,6 +704,23 @@ Status Store::SetMeta(const std::string& key, const std::string& value) {
   return Status::Ok();
 }
 
+Status Store::PutFile(const std::string& sha256_hex, const std::string& content) {
+  SIMLOID_PREPARE(q, "INSERT OR IGNORE INTO files(hash, size, content, created_at) "
+                     "VALUES(?,?,?,?)");
+  q.Text(sha256_hex).Int(static_cast<int64_t>(content.size())).Blob(content).Real(UnixNow());
+  if (q.Step() != SQLITE_DONE) return SqlError("write file " + sha256_hex);
+  return Status::Ok();
+}
+
+Result<std::string> Store::File(const std::string& sha256_hex) {
+  SIMLOID_PREPARE(q, "SELECT content FROM files WHERE hash=?");
+  q.Text(sha256_hex);
+  int rc = q.Step();
+  if (rc == SQLITE_ROW) return q.ColBlobString(0);
+  if (rc != SQLITE_DONE) return SqlError("read file " + sha256_hex);
+  return MakeError(path_ + ": file sha256:" + sha256_hex + " is not in the database");
+}
+
 Result<std::optional<std::string>> Store::GetMeta(const std::string& key) {
   SIMLOID_PREPARE(q, "SELECT value FROM meta WHERE key=?");
   q.Text(key);
@@ -699,7 +733,7 @@ Result<std::optional<std::string>> Store::GetMeta(const std::string& key) {
 #define SIMLOID_RUN_COLUMNS                                                              \
   "id, name, setup_text, setup_hash, seed, state, generation, evaluations, duplicates, " \
   "stale, created_at, finished_at, stop_reason, best_fitness, mean_fitness, evals_per_second, " \
-  "algorithm, sigma, restarts"
+  "algorithm, sigma, restarts, error"
 
 namespace {
 
@@ -742,6 +776,7 @@ Result<RunRecord> ReadRun(const S& q, const std::string& path) {
   r.algorithm = q.ColText(16);
   r.sigma = q.ColOptReal(17);
   r.restarts = static_cast<uint32_t>(q.ColInt(18));
+  r.error = q.ColText(19);
   return r;
 }
 }  // namespace

@@ -31,8 +31,9 @@ namespace simloid::store {
 
 // Schema history (SCHEMA.md): 1 = first layout; 2 = status aggregates in runs; 3 = optimizer
 // state per generation, algorithm, sigma and restarts; 4 = each episode's fitness
-// of a genome's K (individuals.episode_fitness).
-inline constexpr int kSchemaVersion = 4;
+// of a genome's K (individuals.episode_fitness); 5 = the files setups name, by
+// content (files), and why a run paused itself (runs.error).
+inline constexpr int kSchemaVersion = 5;
 // PRAGMA application_id: "SiMo". Marks the file as ours for `file(1)` and for Open().
 inline constexpr int32_t kApplicationId = 0x53694d6f;
 
@@ -71,6 +72,9 @@ struct RunRecord {
 
   // Running or paused: a master serves it (finished and stopped runs are over for good).
   bool live() const { return state == RunState::kRunning || state == RunState::kPaused; }
+  // Why a run paused itself: the first error of the failing streak, "WORKER: message"
+  // (schema 5); empty otherwise.
+  std::string error;
 };
 
 struct GenerationRecord {
@@ -157,6 +161,8 @@ class Store {
   Status AddEvent(std::optional<int64_t> run, const std::string& kind,
                   const std::string& detail);
   Status SetMeta(const std::string& key, const std::string& value);
+  // A file a setup names by content (common/setup_files.h); stored once per hash.
+  Status PutFile(const std::string& sha256_hex, const std::string& content);
 
   // --- Reads (both modes). ---
   Result<std::optional<std::string>> GetMeta(const std::string& key);
@@ -171,6 +177,7 @@ class Store {
   // lowest index); nullopt before the first generation completes.
   Result<std::optional<BestRecord>> Best(int64_t run);
   Result<std::vector<WorkerRecord>> Workers();
+  Result<std::string> File(const std::string& sha256_hex);
   struct Event {
     int64_t id = 0;
     double time = 0;

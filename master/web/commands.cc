@@ -11,6 +11,8 @@
 #include <thread>
 
 #include "common/genome_file.h"
+#include "common/setup_files.h"
+#include "common/setup_loader.h"
 #include "master/store/store.h"
 #include "master/web/pages.h"
 #include "master/web/replay_service.h"
@@ -137,7 +139,18 @@ int Report(const ReportOptions& o) {
         !s.ok())
       return Fail(s.error().message, 1);
     ReplayService replays(ReplayOptions(o.cache_dir, o.replay_wall_limit_seconds));
-    auto path = replays.Make({run->setup_text, run->setup_hash, b.genome, b.episode_seed});
+    auto files = SetupFilesFromStore(**store, run->setup_text);
+    if (!files.ok()) return Fail("replay of the best individual: " + files.error().message, 1);
+    // The setup and its files beside the genome: the report's replay command runs anywhere.
+    auto setup = ParseSetupText(run->setup_text, "run " + std::to_string(run->id));
+    if (!setup.ok()) return Fail(setup.error().message, 1);
+    auto written = WriteSetupFilesInto(*setup, o.out, [&](const std::string& hash) -> Result<std::string> {
+      return files->at(hash);
+    });
+    if (!written.ok()) return Fail(written.error().message, 1);
+    if (Status s = WriteFile(o.out + "/setup.pbtxt", SetupToText(*setup)); !s.ok()) return Fail(s.error().message, 1);
+    auto path = replays.Make({run->setup_text, run->setup_hash, b.genome, b.episode_seed,
+                              std::move(*files)});
     if (!path.ok()) return Fail("replay of the best individual: " + path.error().message, 1);
     const std::string json = ReadFile(*path);
     fs::copy_file(*path, o.out + "/best-replay.json", fs::copy_options::overwrite_existing, ec);
@@ -150,7 +163,7 @@ int Report(const ReportOptions& o) {
                   ", #" + std::to_string(b.index) + "</h2><p>Stored fitness <span class=\"mono\" "
                   "id=\"stored-fitness\">" + fit + "</span>, episode seed " + std::to_string(b.episode_seed) +
                   ". Genome: <a href=\"best.genome\">best.genome</a> (replay it with <span class=\"mono\">"
-                  "evo-worker eval --genome best.genome --episode-seed " + std::to_string(b.episode_seed) +
+                  "evo-worker eval --setup setup.pbtxt --genome best.genome --episode-seed " + std::to_string(b.episode_seed) +
                   "</span>), replay data: <a href=\"best-replay.json\">best-replay.json</a>.</p>"
                   "<div id=\"replay-status\" class=\"status\">Loading the replay…</div><div id=\"replay\">"
                   "</div></section><div id=\"replay-plots\"></div>";

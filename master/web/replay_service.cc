@@ -14,8 +14,24 @@
 #include <sstream>
 
 #include "common/genome_file.h"
+#include "common/setup_files.h"
+#include "common/setup_loader.h"
+#include "master/store/store.h"
 
 namespace simloid::web {
+
+Result<std::map<std::string, std::string>> SetupFilesFromStore(store::Store& store,
+                                                                const std::string& setup_text) {
+  auto setup = ParseSetupText(setup_text, "stored setup");
+  if (!setup.ok()) return setup.error();
+  std::map<std::string, std::string> files;
+  for (const std::string& hash : SetupFileRefs(*setup)) {
+    auto content = store.File(hash);
+    if (!content.ok()) return content.error();
+    files[hash] = std::move(*content);
+  }
+  return files;
+}
 
 namespace {
 
@@ -154,7 +170,16 @@ Status ReplayService::Simulate(const Job& job) {
   const std::string base = job.path.substr(0, job.path.size() - 5) + ".tmp" + std::to_string(getpid());
   const std::string setup = base + ".pbtxt", genome = base + ".genome", out = base + ".json",
                     log = base + ".log";
-  std::ofstream(setup) << job.request.setup_text;
+  // The files go to the cache's files/ folder, named by content, so replays share them.
+  auto parsed = ParseSetupText(job.request.setup_text, "setup " + job.request.setup_hash);
+  if (!parsed.ok()) return parsed.error();
+  auto written = WriteSetupFilesInto(*parsed, options_.cache_dir, [&](const std::string& hash) -> Result<std::string> {
+    auto it = job.request.files.find(hash);
+    if (it == job.request.files.end()) return MakeError("file sha256:" + hash + " is not in the database");
+    return it->second;
+  });
+  if (!written.ok()) return written.error();
+  std::ofstream(setup) << SetupToText(*parsed);
   if (Status s = WriteGenomeFile(genome, job.request.genome); !s.ok()) return s;
   const std::string seed = std::to_string(job.request.episode_seed);
   std::vector<std::string> args = {options_.worker_path, "eval", "--setup", setup, "--genome",

@@ -14,6 +14,10 @@
 
 #include "common/status.h"
 
+namespace simloid::store {
+class Store;
+}
+
 namespace simloid::web {
 
 struct ReplayRequest {
@@ -21,7 +25,14 @@ struct ReplayRequest {
   std::string setup_hash;
   std::vector<double> genome;
   uint64_t episode_seed = 0;
+  // The contents of the files the setup names by hash (common/setup_files.h), by hash: the
+  // child evo-worker gets them beside the setup, as a worker gets them from the master.
+  std::map<std::string, std::string> files;
 };
+
+// Those contents for a run's stored setup, from its database.
+Result<std::map<std::string, std::string>> SetupFilesFromStore(store::Store& store,
+                                                                const std::string& setup_text);
 
 struct ReplayServiceOptions {
   std::string worker_path;  // evo-worker

@@ -131,8 +131,10 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
       if (found->individual.status != store::ItemStatus::kDone)
         return JsonError(409, "individual " + std::to_string(i) + " of generation " + std::to_string(g) +
                                   " is " + store::StateName(found->individual.status) + ": nothing to replay yet");
+      auto files = SetupFilesFromStore(st, found->run.setup_text);
+      if (!files.ok()) return JsonError(500, files.error().message);
       ReplayRequest rq{found->run.setup_text, found->run.setup_hash, found->individual.genome,
-                       found->individual.episode_seed};
+                       found->individual.episode_seed, std::move(*files)};
       ReplayService::State state = replays->Request(rq);
       using K = ReplayService::State::Kind;
       if (state.kind == K::kReady) {

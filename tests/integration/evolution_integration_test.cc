@@ -138,6 +138,73 @@ void ExpectSameAsReference(const fs::path& dir, const std::string& db) {
   EXPECT_EQ(o.history, ref.history);
 }
 
+// A worker spoken by hand over a DEALER socket: the test decides every message, for peers
+// that misbehave or whose episodes fail, which a real evo-worker would not do on cue.
+class HandWorker {
+ public:
+  HandWorker(zmq::context_t& ctx, const std::string& endpoint)
+      : socket_(ctx, zmq::socket_type::dealer) {
+    socket_.set(zmq::sockopt::linger, 1000);
+    socket_.connect(endpoint);
+  }
+  void Hello(const std::string& name, const std::string& build, uint32_t credit = 1) {
+    wire::Envelope hello;
+    hello.set_version(1);
+    hello.mutable_hello()->set_name(name);
+    hello.mutable_hello()->set_build_id(build);
+    hello.mutable_hello()->set_credit(credit);
+    Send(hello);
+  }
+  void Send(const wire::Envelope& e) {
+    socket_.send(zmq::buffer(e.SerializeAsString()), zmq::send_flags::none);
+  }
+  // The next message of type `want` within 5 s. Messages of other types that arrive first are
+  // kept for later calls (an Ack waits for the commit, so the next Work may come before it).
+  wire::Envelope Next(wire::Envelope::BodyCase want) {
+    for (auto it = backlog_.begin(); it != backlog_.end(); ++it) {
+      if (it->body_case() != want) continue;
+      wire::Envelope e = *it;
+      backlog_.erase(it);
+      return e;
+    }
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 1, 100ms);
+      zmq::message_t m;
+      if (!(items[0].revents & ZMQ_POLLIN) || !socket_.recv(m, zmq::recv_flags::none)) continue;
+      wire::Envelope e;
+      if (!e.ParseFromArray(m.data(), static_cast<int>(m.size()))) continue;
+      if (e.body_case() == want) return e;
+      if (e.body_case() != wire::Envelope::kHeartbeat) backlog_.push_back(e);
+    }
+    ADD_FAILURE() << "no message of type " << want;
+    return wire::Envelope();
+  }
+  static wire::Envelope ResultFor(const wire::ItemKey& key, double fitness, double wall = 0.01) {
+    wire::Envelope e;
+    e.set_version(1);
+    *e.mutable_result()->mutable_key() = key;
+    e.mutable_result()->set_fitness(fitness);
+    e.mutable_result()->set_wall_seconds(wall);
+    e.mutable_result()->set_credit(1);
+    return e;
+  }
+  static wire::Envelope ErrorFor(const wire::Work& work, const std::string& error) {
+    wire::Envelope e;
+    e.set_version(1);
+    *e.mutable_result()->mutable_key() = work.key();
+    e.mutable_result()->set_attempt(work.attempt());
+    e.mutable_result()->set_error(error);
+    e.mutable_result()->set_credit(1);
+    return e;
+  }
+
+ private:
+  zmq::socket_t socket_;
+  std::vector<wire::Envelope> backlog_;
+};
+
 class EvolutionIT : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -241,6 +308,42 @@ TEST_F(EvolutionIT, MasterKilledMidGenerationResumesFromItsFile) {
   EXPECT_EQ(*code, 0) << again->Stderr();
   EXPECT_NE(again->Stderr().find("resuming"), std::string::npos);
   ExpectSameAsReference(dir_, db_);
+}
+
+// A run added before setups carried their files (schema < 5) names the robot by path. It still
+// resumes: the master reads the file once, names it by hash from then on, and the run ends with
+// the bits of an undisturbed run (the seeds do not depend on the setup's hash).
+TEST_F(EvolutionIT, RunNamingFilesByPathResumesAndNamesThemByHash) {
+  const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
+  auto master = StartMaster(bind, true);
+  auto worker = StartWorker("a", 40);
+  WaitForEvaluations(kExpectedEvaluations / 3);
+  master->Signal(SIGKILL);
+  ASSERT_TRUE(master->Wait(5s).has_value());
+  worker->Signal(SIGKILL);
+  worker->Wait(5s);
+  // What an older master stored: the path as the setup file gave it.
+  auto old_setup = RunCommand(
+      {"/usr/bin/sqlite3", db_,
+       "UPDATE runs SET setup_text = replace(setup_text, substr(setup_text, "
+       "instr(setup_text, 'sha256:'), 71), 'bioloid.urdf'); DELETE FROM files; "
+       "SELECT setup_text FROM runs;"},
+      (dir_ / "sqlite").string());
+  ASSERT_EQ(old_setup.code, 0) << old_setup.err;
+  ASSERT_NE(old_setup.out.find("model: \"bioloid.urdf\""), std::string::npos) << old_setup.out;
+
+  auto again = StartMaster(bind, false);
+  auto fresh_worker = StartWorker("b");
+  auto code = again->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "restarted master did not finish";
+  EXPECT_EQ(*code, 0) << again->Stderr();
+  EXPECT_NE(again->Stderr().find("named 1 file(s) by path"), std::string::npos) << again->Stderr();
+  ExpectSameAsReference(dir_, db_);
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  auto run = (*store)->FindRun("rastrigin-it");
+  ASSERT_TRUE(run.ok());
+  EXPECT_NE(run->setup_text.find("model: \"sha256:"), std::string::npos) << run->setup_text;
 }
 
 // CMA-ES through the same seam: its state (mean, sigma, C, paths, restarts) is stored with every
@@ -664,86 +767,42 @@ TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
 TEST_F(EvolutionIT, ResultsCountOnlyFromTheLeaseHolderWithFiniteNumbers) {
   auto master = StartMaster("tcp://127.0.0.1:0", true);
   zmq::context_t ctx(1);
-  auto connect = [&] {
-    auto s = std::make_unique<zmq::socket_t>(ctx, zmq::socket_type::dealer);
-    s->set(zmq::sockopt::linger, 1000);
-    s->connect(endpoint_);
-    return s;
-  };
   auto session = [&](const std::string& name, const std::string& build) {
-    auto s = connect();
-    wire::Envelope hello;
-    hello.set_version(1);
-    hello.mutable_hello()->set_name(name);
-    hello.mutable_hello()->set_build_id(build);
-    hello.mutable_hello()->set_credit(1);
-    s->send(zmq::buffer(hello.SerializeAsString()), zmq::send_flags::none);
-    return s;
-  };
-  // Messages of other types that arrived first are kept for later calls (an Ack waits for the
-  // commit, so the next Work may come before it).
-  std::map<zmq::socket_t*, std::vector<wire::Envelope>> held;
-  auto next = [&held](zmq::socket_t& s, wire::Envelope::BodyCase want) {
-    auto& backlog = held[&s];
-    for (auto it = backlog.begin(); it != backlog.end(); ++it) {
-      if (it->body_case() != want) continue;
-      wire::Envelope e = *it;
-      backlog.erase(it);
-      return e;
-    }
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      zmq::pollitem_t items[] = {{s.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, 1, 100ms);
-      zmq::message_t m;
-      if (!(items[0].revents & ZMQ_POLLIN) || !s.recv(m, zmq::recv_flags::none)) continue;
-      wire::Envelope e;
-      if (!e.ParseFromArray(m.data(), static_cast<int>(m.size()))) continue;
-      if (e.body_case() == want) return e;
-      if (e.body_case() != wire::Envelope::kHeartbeat) backlog.push_back(e);
-    }
-    ADD_FAILURE() << "no message of type " << want;
-    return wire::Envelope();
+    auto w = std::make_unique<HandWorker>(ctx, endpoint_);
+    w->Hello(name, build);
+    return w;
   };
   auto result = [](const wire::ItemKey& key, double fitness, double wall = 0.01) {
-    wire::Envelope e;
-    e.set_version(1);
-    *e.mutable_result()->mutable_key() = key;
-    e.mutable_result()->set_fitness(fitness);
-    e.mutable_result()->set_wall_seconds(wall);
-    e.mutable_result()->set_credit(1);
-    return e.SerializeAsString();
+    return HandWorker::ResultFor(key, fitness, wall);
   };
   auto a = session("a", "build-A"), b = session("b", "build-B");
-  const wire::Work work = next(*a, wire::Envelope::kWork).work();
-  const wire::Work b_work = next(*b, wire::Envelope::kWork).work();
+  const wire::Work work = a->Next(wire::Envelope::kWork).work();
+  const wire::Work b_work = b->Next(wire::Envelope::kWork).work();
   ASSERT_FALSE(work.key().index() == b_work.key().index());
 
   // A stranger (no hello): told to say hello, nothing counted.
-  auto stranger = connect();
-  stranger->send(zmq::buffer(result(work.key(), 509)), zmq::send_flags::none);
-  next(*stranger, wire::Envelope::kRehello);
+  HandWorker stranger(ctx, endpoint_);
+  stranger.Send(result(work.key(), 509));
+  stranger.Next(wire::Envelope::kRehello);
   // Another session's result for a's item: acked (forget it) but not counted.
-  b->send(zmq::buffer(result(work.key(), 509)), zmq::send_flags::none);
-  next(*b, wire::Envelope::kAck);
+  b->Send(result(work.key(), 509));
+  b->Next(wire::Envelope::kAck);
   // The holder's impossible numbers: rejected; the item comes back to it (its only credit).
-  a->send(zmq::buffer(result(work.key(), std::numeric_limits<double>::infinity())),
-          zmq::send_flags::none);
-  next(*a, wire::Envelope::kAck);
-  const wire::Work again = next(*a, wire::Envelope::kWork).work();
+  a->Send(result(work.key(), std::numeric_limits<double>::infinity()));
+  a->Next(wire::Envelope::kAck);
+  const wire::Work again = a->Next(wire::Envelope::kWork).work();
   EXPECT_EQ(again.key().index(), work.key().index());
-  a->send(zmq::buffer(result(again.key(), 1.5, std::numeric_limits<double>::infinity())),
-          zmq::send_flags::none);
-  next(*a, wire::Envelope::kAck);
-  const wire::Work third = next(*a, wire::Envelope::kWork).work();
+  a->Send(result(again.key(), 1.5, std::numeric_limits<double>::infinity()));
+  a->Next(wire::Envelope::kAck);
+  const wire::Work third = a->Next(wire::Envelope::kWork).work();
   EXPECT_EQ(third.key().index(), work.key().index());
   // The holder's finite result counts; a repeat after its lease ended does not.
-  a->send(zmq::buffer(result(third.key(), 1.5)), zmq::send_flags::none);
-  next(*a, wire::Envelope::kAck);
-  a->send(zmq::buffer(result(third.key(), 1.75)), zmq::send_flags::none);
-  next(*a, wire::Envelope::kAck);
-  b->send(zmq::buffer(result(work.key(), 1.75)), zmq::send_flags::none);
-  next(*b, wire::Envelope::kAck);
+  a->Send(result(third.key(), 1.5));
+  a->Next(wire::Envelope::kAck);
+  a->Send(result(third.key(), 1.75));
+  a->Next(wire::Envelope::kAck);
+  b->Send(result(work.key(), 1.75));
+  b->Next(wire::Envelope::kAck);
   master->Signal(SIGTERM);
   ASSERT_EQ(master->Wait(10s), std::optional<int>(0));
   auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
@@ -763,6 +822,71 @@ TEST_F(EvolutionIT, ResultsCountOnlyFromTheLeaseHolderWithFiniteNumbers) {
   ASSERT_TRUE(workers.ok());
   ASSERT_EQ(workers->size(), 1u);
   EXPECT_EQ((*workers)[0].name, "a");
+}
+
+// A worker whose episodes cannot run (say, it cannot load the robot) fails every item it is
+// given. The run must not go on to "finish" with nothing evaluated: it pauses with the first
+// error, shown by status, and a resume once the cause is fixed ends it as if nothing happened.
+TEST_F(EvolutionIT, FailingEpisodesPauseTheRunWithTheFirstErrorUntilResumed) {
+  auto master = StartMaster("tcp://127.0.0.1:0", true);
+  zmq::context_t ctx(1);
+  HandWorker broken(ctx, endpoint_);
+  broken.Hello("broken", "build-B");
+  for (int i = 0; i < 3; ++i) {
+    const wire::Work work = broken.Next(wire::Envelope::kWork).work();
+    broken.Send(HandWorker::ErrorFor(work, i == 0 ? "robot.model: cannot load (the first)"
+                                                  : "robot.model: cannot load"));
+    broken.Next(wire::Envelope::kAck);
+  }
+  wire::Envelope goodbye;
+  goodbye.set_version(1);
+  goodbye.mutable_goodbye();
+  broken.Send(goodbye);
+
+  const std::string first_error = "broken: robot.model: cannot load (the first)";
+  std::string status_json;
+  for (int i = 0; i < 50 && status_json.find("\"paused\"") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(100ms);
+    status_json = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string()).out;
+  }
+  EXPECT_NE(status_json.find("\"paused\""), std::string::npos) << status_json;
+  EXPECT_NE(status_json.find("\"error\": \"" + first_error + "\""), std::string::npos)
+      << status_json;
+  auto text = RunCommand({kCtl, "--db", db_, "status"}, (dir_ / "status_text").string());
+  EXPECT_NE(text.out.find("paused by failures: " + first_error), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("evo-ctl resume 1"), std::string::npos) << text.out;
+  {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    auto run = (*store)->FindRun("rastrigin-it");
+    ASSERT_TRUE(run.ok());
+    EXPECT_EQ(run->state, store::RunState::kPaused);
+    EXPECT_EQ(run->stop_reason, "");
+    EXPECT_EQ(run->error, first_error);
+    EXPECT_EQ(run->evaluations, 0u);
+    auto inds = (*store)->Individuals(run->id, 0);
+    ASSERT_TRUE(inds.ok());
+    // Paused before any individual was given up for a cause outside its genome.
+    for (const auto& ind : *inds) EXPECT_EQ(ind.status, store::ItemStatus::kPending) << ind.index;
+    auto events = (*store)->Events(run->id);
+    ASSERT_TRUE(events.ok());
+    bool error_event = false;
+    for (const auto& e : *events) error_event |= e.kind == "error" && e.detail == first_error;
+    EXPECT_TRUE(error_event);
+  }
+
+  // The cause fixed (a worker that can run episodes), a resume ends the run with the bits of
+  // an undisturbed one.
+  auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
+  ASSERT_EQ(resume.code, 0) << resume.err;
+  auto worker = StartWorker("fixed");
+  auto code = master->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "master did not finish";
+  EXPECT_EQ(*code, 0) << master->Stderr();
+  ExpectSameAsReference(dir_, db_);
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok());
+  EXPECT_EQ((*store)->FindRun("rastrigin-it")->error, "");
 }
 
 TEST_F(EvolutionIT, RefusesAForeignFileAndLeavesItUntouched) {
@@ -819,6 +943,123 @@ evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN 
   auto replayed = ParseJson(replay.out);
   ASSERT_TRUE(replayed.ok()) << replay.out;
   EXPECT_EQ(DumpJson(replayed->at("fitness")), DumpJson(stored->at("fitness")));
+}
+
+
+// --- a setup's files travel with it (issue 13) ---------------------------------------------
+
+const char* const kFilesPhysics = R"(seed: 5
+simulation { step_seconds: 0.02 solver: QUICKSTEP solver_iterations: 40 }
+controller { type: "sine" sine { harmonics: 1 symmetric: true } }
+task { type: "forward" episode_seconds: 1 init_seconds: 0.2 }
+evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN sigma: 0.1 } }
+)";
+
+std::string Shell(const std::string& s) { return "'" + s + "'"; }
+
+// The URDF lies in a folder only the master reads, and is changed right after the run was
+// added; the worker runs in another folder with no models folder at all. The run still ends
+// with the bits of a run that names the shipped model, and its exported setup replays them.
+TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
+  const fs::path ref_dir = dir_ / "reference";
+  fs::create_directories(ref_dir);
+  const std::string ref_db = (ref_dir / "ref.db").string();
+  auto ref = RunCommand({kMaster, "--db", ref_db, "--setup",
+                         WriteSetup(ref_dir, std::string("name: \"files-it\"\n") + kFilesPhysics),
+                         "--bind", "tcp://127.0.0.1:0", "--local-workers", "1",
+                         "--exit-when-done"},
+                        (ref_dir / "master").string(), 180s);
+  ASSERT_EQ(ref.code, 0) << ref.err;
+
+  const fs::path robot_dir = dir_ / "only_the_master_reads_this";
+  fs::create_directories(robot_dir);
+  fs::copy_file(std::string(SIMLOID_SOURCE_DIR) + "/worker/models/bioloid.urdf",
+                robot_dir / "my_robot.urdf");
+  const std::string setup = WriteSetup(
+      robot_dir, std::string("name: \"files-it\"\nrobot { model: \"my_robot.urdf\" }\n") +
+                     kFilesPhysics);
+  Process master({kMaster, "--db", db_, "--bind", "tcp://127.0.0.1:0", "--endpoint-file",
+                  endpoint_file_, "--exit-when-done", "--setup", setup},
+                 (dir_ / "master").string());
+  endpoint_ = WaitForEndpoint(endpoint_file_, master);
+  ASSERT_FALSE(endpoint_.empty());
+  // The run was added (its files read) before the endpoint was written.
+  std::ofstream(robot_dir / "my_robot.urdf", std::ios::trunc) << "<robot name=\"changed\"/>\n";
+
+  const fs::path elsewhere = dir_ / "worker_cwd";
+  fs::create_directories(elsewhere);
+  Process worker({"/bin/sh", "-c",
+                  "cd " + Shell(elsewhere.string()) + " && SIMLOID_MODELS_DIR=/nonexistent exec " +
+                      Shell(kWorker) + " --master " + endpoint_ + " --jobs 1 --name far"},
+                 (dir_ / "far").string());
+  auto code = master.Wait(180s);
+  ASSERT_TRUE(code.has_value()) << "master did not finish";
+  EXPECT_EQ(*code, 0) << master.Stderr();
+  worker.Signal(SIGTERM);
+  worker.Wait(10s);
+
+  auto best = [&](const std::string& db, const std::string& tag) {
+    auto out = RunCommand({kCtl, "--db", db, "best", "files-it", "--json"},
+                          (dir_ / tag).string());
+    EXPECT_EQ(out.code, 0) << out.err;
+    return out.out;
+  };
+  const std::string far_best = best(db_, "best_far");
+  EXPECT_EQ(far_best, best(ref_db, "best_ref"));
+
+  // Exported with its files, the setup replays the stored best to the bit, again with no
+  // models folder.
+  const fs::path out = dir_ / "export";
+  auto exported = RunCommand({kCtl, "--db", db_, "export-setup", "files-it", "--out",
+                              out.string()},
+                             (dir_ / "export_cmd").string());
+  ASSERT_EQ(exported.code, 0) << exported.err;
+  const std::string genome = (dir_ / "best.genome").string();
+  ASSERT_EQ(RunCommand({kCtl, "--db", db_, "best", "files-it", "--out", genome},
+                       (dir_ / "best_out").string())
+                .code,
+            0);
+  auto stored = ParseJson(far_best);
+  ASSERT_TRUE(stored.ok()) << far_best;
+  auto replay = RunCommand(
+      {"/bin/sh", "-c",
+       "cd " + Shell(elsewhere.string()) + " && SIMLOID_MODELS_DIR=/nonexistent exec " +
+           Shell(kWorker) + " eval --setup " + Shell((out / "setup.pbtxt").string()) +
+           " --genome " + Shell(genome) + " --episode-seed " +
+           stored->at("episode_seed").get<std::string>() + " --json"},
+      (dir_ / "replay").string(), 60s);
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  auto replayed = ParseJson(replay.out);
+  ASSERT_TRUE(replayed.ok()) << replay.out;
+  EXPECT_EQ(DumpJson(replayed->at("fitness")), DumpJson(stored->at("fitness")));
+}
+
+TEST_F(EvolutionIT, MissingOrOversizedSetupFileRefusesTheRun) {
+  auto add = [&](const std::string& model, const std::string& tag) {
+    return RunCommand({kMaster, "--db", db_, "--setup",
+                       WriteSetup(dir_, "robot { model: \"" + model + "\" }\n"), "--bind",
+                       "tcp://127.0.0.1:0", "--exit-when-done"},
+                      (dir_ / tag).string());
+  };
+  auto missing = add("/nonexistent/robot.urdf", "missing");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("robot.model: /nonexistent/robot.urdf: cannot read"),
+            std::string::npos)
+      << missing.err;
+
+  const std::string big = (dir_ / "big.urdf").string();
+  std::ofstream(big) << std::string((size_t{1} << 20) + 1, ' ');
+  auto oversized = add(big, "oversized");
+  EXPECT_EQ(oversized.code, 2);
+  EXPECT_NE(oversized.err.find("robot.model: " + big + ": 1048577 bytes, more than the 1048576"),
+            std::string::npos)
+      << oversized.err;
+
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  auto runs = (*store)->Runs();
+  ASSERT_TRUE(runs.ok());
+  EXPECT_TRUE(runs->empty());
 }
 
 }  // namespace

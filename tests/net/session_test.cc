@@ -6,6 +6,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <zmq.hpp>
 
+#include "common/setup_files.h"
 #include "common/setup_loader.h"
 #include "common/wire.h"
 
@@ -82,10 +84,16 @@ class FakeMaster {
     w->set_episode_seed(7);
     Send(e);
   }
-  void SendSetup(const std::string& hash, const std::string& text) {
+  void SendSetup(const std::string& hash, const std::string& text,
+                 const std::map<std::string, std::string>& files = {}) {
     wire::Envelope e;
     e.mutable_setup_reply()->set_hash(hash);
     e.mutable_setup_reply()->set_text(text);
+    for (const auto& [sha256, content] : files) {
+      wire::SetupFile* f = e.mutable_setup_reply()->add_files();
+      f->set_sha256(sha256);
+      f->set_content(content);
+    }
     Send(e);
   }
   void SendAck(uint32_t index) {
@@ -170,8 +178,26 @@ SessionOptions Options(const FakeMaster& master) {
   return o;
 }
 
-std::string SetupText() { return SetupToText(DefaultSetup()); }
-std::string Hash() { return SetupHash(DefaultSetup()); }
+// The default setup as a master serves it: its files (the shipped robot) named by content.
+struct ServedSetup {
+  std::string text, hash;
+  std::map<std::string, std::string> files;
+};
+const ServedSetup& Served() {
+  static const ServedSetup served = [] {
+    Setup setup = DefaultSetup();
+    auto files = BundleSetupFiles(setup);
+    EXPECT_TRUE(files.ok()) << files.error().message;
+    ServedSetup s;
+    if (files.ok()) s.files = std::move(*files);
+    s.text = SetupToText(setup);
+    s.hash = SetupHash(setup);
+    return s;
+  }();
+  return served;
+}
+std::string SetupText() { return Served().text; }
+std::string Hash() { return Served().hash; }
 
 // Each Hello offers the capacity not already held; a result returns credit only when the
 // current hello counted its item as held, so credit never exceeds the capacity.
@@ -183,7 +209,7 @@ TEST(Session, CreditOnlyForItemsOfTheCurrentHello) {
   master.SendWelcome();
   master.SendWork(0, Hash());
   EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), Hash());
-  master.SendSetup(Hash(), SetupText());
+  master.SendSetup(Hash(), SetupText(), Served().files);
   EXPECT_EQ(episodes.Started().key.index(), 0u);
 
   // Hello again while item 0 runs: it is held, so the new hello offers nothing more...
@@ -224,7 +250,7 @@ TEST(Session, ResendsUnacknowledgedResultsAfterEachWelcome) {
   Episodes episodes(session);
   master.Expect(Body::kHello);
   master.SendWelcome();
-  master.SendSetup(Hash(), SetupText());  // unasked: cached all the same
+  master.SendSetup(Hash(), SetupText(), Served().files);  // unasked: cached all the same
   for (uint32_t index : {3u, 4u}) {
     master.SendWork(index, Hash());
     EXPECT_EQ(episodes.Started().key.index(), index);
@@ -266,7 +292,7 @@ TEST(Session, AsksForAnUnknownSetupAgainUntilItArrives) {
   EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), Hash());
   // No reply: the request comes again.
   EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), Hash());
-  master.SendSetup(Hash(), SetupText());
+  master.SendSetup(Hash(), SetupText(), Served().files);
   Job job = episodes.Started();
   EXPECT_EQ(job.key.index(), 0u);
   ASSERT_NE(job.setup, nullptr);
@@ -283,6 +309,50 @@ TEST(Session, AsksForAnUnknownSetupAgainUntilItArrives) {
   EXPECT_NE(failed.result().error().find("does not know setup no-such-setup"), std::string::npos)
       << failed.result().error();
   EXPECT_EQ(failed.result().credit(), 1u);
+  episodes.Finish();
+}
+
+// A setup's files are used only if they hash to their names. A damaged copy (or a setup that
+// names a path on the master's disk) fails the work waiting for it and is not kept: the next
+// work for that setup asks for it again, and the good copy is used.
+TEST(Session, RefusesADamagedFileAndAsksForTheSetupAgain) {
+  FakeMaster master;
+  Session session(Options(master));
+  Episodes episodes(session);
+  master.Expect(Body::kHello);
+  master.SendWelcome();
+  master.SendWork(0, Hash());
+  EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), Hash());
+  std::map<std::string, std::string> damaged = Served().files;
+  ASSERT_EQ(damaged.size(), 1u);
+  damaged.begin()->second += " ";
+  master.SendSetup(Hash(), SetupText(), damaged);
+  wire::Envelope failed = master.Expect(Body::kResult);
+  EXPECT_EQ(failed.result().key().index(), 0u);
+  EXPECT_NE(failed.result().error().find("damaged copy, not used"), std::string::npos)
+      << failed.result().error();
+
+  master.SendWork(1, Hash());
+  EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), Hash());
+  master.SendSetup(Hash(), SetupText(), Served().files);
+  Job job = episodes.Started();
+  EXPECT_EQ(job.key.index(), 1u);
+  ASSERT_NE(job.setup, nullptr);
+  EXPECT_EQ(SetupHash(*job.setup), Hash());
+  episodes.ReleaseOne();
+  EXPECT_EQ(master.Expect(Body::kResult).result().error(), "");
+
+  // A setup naming a path is refused, not read from this machine's disk.
+  const std::string by_path = SetupToText(DefaultSetup());
+  master.SendWork(2, "by-path");
+  EXPECT_EQ(master.Expect(Body::kSetupRequest).setup_request().hash(), "by-path");
+  master.SendSetup("by-path", by_path);
+  wire::Envelope refused = master.Expect(Body::kResult);
+  EXPECT_EQ(refused.result().key().index(), 2u);
+  EXPECT_NE(refused.result().error().find(
+                "robot.model: \"bioloid.urdf\" is a path; a worker takes files only by hash"),
+            std::string::npos)
+      << refused.result().error();
   episodes.Finish();
 }
 

@@ -43,9 +43,11 @@ chrome() {
 dom() { chrome --virtual-time-budget="${2:-3000}" --dump-dom "$1"; }
 shot() { chrome --virtual-time-budget="${4:-6000}" --window-size="${3:-1280,1000}" --screenshot="$2" "$1" >/dev/null; }
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
-wait_for() {  # URL [tries]: until it answers 200
+wait_for() {  # URL [tries]: until it answers 200; a 500 (a replay that failed) is final
   for _ in $(seq "${2:-300}"); do
-    [ "$(curl -s -o /dev/null -w '%{http_code}' "$1")" = 200 ] && return 0
+    status=$(curl -s -o "$work/wait_for.txt" -w '%{http_code}' "$1" || true)
+    [ "$status" = 200 ] && return 0
+    [ "$status" = 500 ] && fail "$1 answered 500: $(head -c 400 "$work/wait_for.txt")"
     sleep 0.2
   done
   fail "no answer from $1"

@@ -14,6 +14,7 @@
 #include "worker/controllers/keyframe_export.h"
 #include "worker/controllers/sine_controller.h"
 #include "worker/robot/robot_model.h"
+#include "worker/robot/setup_model.h"
 
 namespace simloid::cli {
 namespace {
@@ -43,7 +44,7 @@ int RunExport(const ExportOptions& o) {
   if (!(o.hz > 0) || o.hz > 1000) return Fail("--hz: expected 0 < hz <= 1000");
   if (o.seconds < 0) return Fail("--seconds: expected >= 0");
 
-  auto model = sim::LoadRobotModel(ResolveModelPath(setup->robot().model()));
+  auto model = sim::LoadSetupRobotModel(setup->robot().model());
   if (!model) return Fail(model.error().message);
   std::vector<std::string> names;
   RecordOptions record;

@@ -5,13 +5,14 @@
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/robot/robot_model.h"
+#include "worker/robot/setup_model.h"
 
 namespace simloid {
 
 Result<std::vector<std::string>> ServoNamesForSetup(const Setup& setup) {
   const std::string& model = setup.robot().model();
   if (model.empty()) return MakeError("robot.model: expected the path of a URDF file");
-  auto robot = sim::LoadRobotModel(ResolveModelPath(model));
+  auto robot = sim::LoadSetupRobotModel(model);
   if (!robot.ok()) return robot.error();
   std::vector<std::string> names;
   for (const sim::Servo& s : (*robot)->servos()) names.push_back(s.name);

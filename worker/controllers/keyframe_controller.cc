@@ -1,5 +1,7 @@
 #include "worker/controllers/keyframe_controller.h"
 
+#include "common/setup_files.h"
+
 namespace simloid {
 namespace {
 
@@ -27,7 +29,14 @@ Result<std::unique_ptr<Controller>> CreateKeyframeController(
     const KeyframeParams& params, std::span<const std::string> servo_names) {
   if (params.file().empty())
     return MakeError("controller.keyframe.file: expected the path of a keyframe file");
-  auto motion = ReadKeyframeFile(params.file());
+  Result<KeyframeMotion> motion = MakeError("");
+  if (IsFileRef(params.file())) {
+    auto text = ReadSetupFile(params.file(), "controller.keyframe.file");
+    if (!text.ok()) return text.error();
+    motion = ParseKeyframes(*text, "controller.keyframe.file " + params.file().substr(0, 19));
+  } else {
+    motion = ReadKeyframeFile(params.file());
+  }
   if (!motion.ok()) return motion.error();
   return CreateKeyframeController(*motion, servo_names);
 }

@@ -10,11 +10,13 @@
 
 #include "common/rng.h"
 #include "common/seeds.h"
+#include "common/setup_files.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode_runner.h"
 #include "worker/episode/replay.h"
 #include "worker/robot/ax12.h"
+#include "worker/robot/setup_model.h"
 #include "worker/tasks/task_registry.h"
 
 namespace simloid {
@@ -43,10 +45,12 @@ Eigen::Vector3d Flat(Eigen::Vector3d v) {
 Result<std::shared_ptr<const sim::RobotModel>> RobotModelForSetup(const Setup& setup) {
   static std::mutex mutex;
   static std::map<std::string, std::shared_ptr<const sim::RobotModel>> cache;
-  std::string path = ResolveModelPath(setup.robot().model());
+  const std::string& field = setup.robot().model();
+  // By content hash when the setup came from a master, else by path on this machine.
+  const std::string path = IsFileRef(field) ? field : ResolveModelPath(field);
   std::lock_guard<std::mutex> lock(mutex);
   if (auto it = cache.find(path); it != cache.end()) return it->second;
-  auto model = sim::LoadRobotModel(path);
+  auto model = sim::LoadSetupRobotModel(field);
   if (!model) return model.error();
   // What the file carried that is not simulated, once per model and process (the robot
   // library has no logger; stdout belongs to the commands' results).

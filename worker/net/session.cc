@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "common/setup_files.h"
 #include "common/setup_loader.h"
 #include "common/wire.h"
 #include "simloid/build_info.h"
@@ -390,6 +391,26 @@ void Session::Link::OnSetupReply(const wire::SetupReply& reply) {
     error = "the master does not know setup " + hash;
   } else {
     auto parsed = ParseSetupText(reply.text(), "setup " + hash);
+    // Files come with the setup and are used only if they hash to their names; a setup naming
+    // a path is refused, never read from this machine's disk.
+    for (const auto& f : reply.files()) {
+      if (!parsed.ok()) break;
+      if (Status st = PutSetupFile(f.sha256(), f.content()); !st.ok()) parsed = st.error();
+    }
+    if (parsed.ok()) {
+      for (const auto& f : SetupFileFields(*parsed)) {
+        if (!IsFileRef(*f.value)) {
+          parsed = MakeError("setup " + hash + ": " + f.field + ": \"" + *f.value +
+                             "\" is a path; a worker takes files only by hash");
+          break;
+        }
+        if (!HasSetupFile(f.value->substr(7))) {
+          parsed = MakeError("setup " + hash + ": " + f.field + ": " + *f.value +
+                             " was not sent with the setup");
+          break;
+        }
+      }
+    }
     if (parsed.ok()) {
       setup = std::make_shared<const Setup>(std::move(*parsed));
       if (SetupHash(*setup) != hash)
