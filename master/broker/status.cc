@@ -210,9 +210,9 @@ std::string FormatStatus(const Json& doc) {
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;
-      if (const std::string error = Str(r.find("error")); !error.empty() && error != "-") {
+      if (const std::string error = Str(Member(r, "error")); !error.empty() && error != "-") {
         out += "     paused by failures: " + error + "\n     (evo-ctl resume " +
-               Num(r.find("id"), "%.0f") + " retries once the cause is fixed)\n";
+               Num(Member(r, "id"), "%.0f") + " retries once the cause is fixed)\n";
       }
     }
   }
