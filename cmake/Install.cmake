@@ -5,11 +5,7 @@
 set(CMAKE_INSTALL_DOCDIR share/doc/simloid-evo)
 include(GNUInstallDirs)
 set(SIMLOID_SHARE ${CMAKE_INSTALL_DATADIR}/simloid-evo)
-foreach(bin evo-master evo-worker evo-ctl)
-  if(TARGET ${bin})
-    install(TARGETS ${bin} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  endif()
-endforeach()
+install(TARGETS evo-master evo-worker evo-ctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/worker/models/ DESTINATION ${SIMLOID_SHARE}/models
   FILES_MATCHING PATTERN "*.urdf" PATTERN "tools" EXCLUDE)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/deploy/setups ${CMAKE_SOURCE_DIR}/deploy/gaits

@@ -270,6 +270,50 @@ TEST(EpisodeTest, IdealServoReplaysOldResults) {
   EXPECT_EQ(r->fitness, 2.0078169688512664);
 }
 
+// task.weight_aborted_by_time: an aborted episode keeps the share of its fitness that matches
+// the share of the episode it lasted; an episode that runs to the end is not touched.
+TEST(EpisodeTest, AbortedEpisodesWeightedByTheTimeTheyLasted) {
+  auto run = [&](const std::string& genome_file, std::vector<std::string> sets) {
+    simloid::Setup setup = Load("a1-sine-n2.pbtxt", sets);
+    auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine",
+                                      std::string(SIMLOID_SOURCE_DIR) + "/" + genome_file);
+    EXPECT_TRUE(genome.ok()) << genome.error().message;
+    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    return *r;
+  };
+  // The shipped robust gait leaves the walking line after about 2 m (its header: 6.8 s).
+  const std::string robust = "deploy/gaits/forward-sine-n2-robust.genome";
+  const EpisodeResult plain = run(robust, {"task.episode_seconds=10"});
+  const EpisodeResult weighted =
+      run(robust, {"task.episode_seconds=10", "task.weight_aborted_by_time=true"});
+  ASSERT_TRUE(plain.aborted) << "the gait no longer aborts: pick another genome for this test";
+  ASSERT_GT(plain.fitness, 0);
+  EXPECT_EQ(weighted.task_fitness, plain.task_fitness);
+  EXPECT_EQ(weighted.steps, plain.steps);
+  const double planned_steps = std::round(1.0 / 0.02) + std::round(10.0 / 0.02);  // a1-sine-n2: init 1 s, 0.02 s steps
+  EXPECT_DOUBLE_EQ(weighted.fitness, plain.fitness * static_cast<double>(plain.steps) / planned_steps);
+  EXPECT_LT(weighted.fitness, plain.fitness);
+
+  // Under the ideal servo the 2006 gait walks the whole 2 s: the same bits with the flag.
+  const std::string old = "tests/episode/data/old-forward-sine-n2.genome";
+  const EpisodeResult whole =
+      run(old, {"task.episode_seconds=2", "servo.model=IDEAL", "task.score_after_init=true"});
+  const EpisodeResult whole_weighted =
+      run(old, {"task.episode_seconds=2", "servo.model=IDEAL", "task.score_after_init=true",
+                "task.weight_aborted_by_time=true"});
+  ASSERT_FALSE(whole.aborted) << whole.abort_reason;
+  EXPECT_EQ(whole_weighted.fitness, whole.fitness);
+
+  // A negative score is left alone: ending sooner must not make it better.
+  const EpisodeResult backwards = run(old, {"task.episode_seconds=10"});
+  const EpisodeResult backwards_weighted =
+      run(old, {"task.episode_seconds=10", "task.weight_aborted_by_time=true"});
+  ASSERT_TRUE(backwards.aborted);
+  ASSERT_LT(backwards.fitness, 0);
+  EXPECT_EQ(backwards_weighted.fitness, backwards.fitness);
+}
+
 simloid::Setup Randomized(std::vector<std::string> more = {}) {
   std::vector<std::string> o = {"task.episode_seconds=2", "servo.model=AX12"};
   o.insert(o.end(), more.begin(), more.end());

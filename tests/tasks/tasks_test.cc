@@ -149,7 +149,8 @@ TEST(TaskRegistry, UnknownNamesListTheKnownOnes) {
   s.mutable_task()->set_type("backflip");
   auto t = CreateTask(s);
   ASSERT_FALSE(t.ok());
-  for (const char* name : {"backflip", "stand", "forward", "sideways", "turn", "sphere", "rastrigin"})
+  for (const char* name : {"backflip", "stand", "forward", "sideways", "turn", "sphere", "rastrigin",
+                           "ellipsoid", "rosenbrock"})
     EXPECT_NE(t.error().message.find(name), std::string::npos) << t.error().message;
   s.mutable_task()->set_type("sphere");
   EXPECT_FALSE(CreateTask(s).ok());  // analytic: no episode
@@ -169,6 +170,22 @@ TEST(AnalyticTasks, SphereAndRastrigin) {
   EXPECT_NEAR(*EvaluateAnalyticTask(s, std::vector<double>{1, -2}), -(20 + (1 - 10) + (4 - 10)),
               1e-9);
   EXPECT_NEAR(*EvaluateAnalyticTask(s, std::vector<double>{0.5}), -(10 + 0.25 + 10), 1e-9);
+}
+
+TEST(AnalyticTasks, EllipsoidAndRosenbrock) {
+  simloid::Setup s = DefaultSetup();
+  s.mutable_task()->set_type("ellipsoid");
+  EXPECT_TRUE(IsAnalyticTask("ellipsoid"));
+  EXPECT_EQ(*EvaluateAnalyticTask(s, std::vector<double>(10, 0.0)), 0.0);
+  // Axis scales 10^(6 i / (n - 1)): 1, 1e3, 1e6 for n = 3.
+  EXPECT_DOUBLE_EQ(*EvaluateAnalyticTask(s, std::vector<double>{1, 1, 1}), -(1 + 1e3 + 1e6));
+  EXPECT_DOUBLE_EQ(*EvaluateAnalyticTask(s, std::vector<double>{2}), -4.0);
+  s.mutable_task()->set_type("rosenbrock");
+  EXPECT_TRUE(IsAnalyticTask("rosenbrock"));
+  EXPECT_EQ(*EvaluateAnalyticTask(s, std::vector<double>(10, 1.0)), 0.0);  // the optimum
+  // At zero only the offset terms count: n - 1 of them.
+  EXPECT_DOUBLE_EQ(*EvaluateAnalyticTask(s, std::vector<double>(10, 0.0)), -9.0);
+  EXPECT_DOUBLE_EQ(*EvaluateAnalyticTask(s, std::vector<double>{-1, 1}), -4.0);
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   r->init_offset_.resize(n, 0.0);
   r->score_after_init_ = setup.task().score_after_init();
   r->energy_penalty_ = setup.task().energy_penalty_per_j();
+  r->weight_aborted_by_time_ = setup.task().weight_aborted_by_time();
   for (const auto& link : r->model_->links()) r->weight_n_ += link.mass;
   r->weight_n_ *= setup.simulation().gravity();
   r->wall_start_ = std::chrono::steady_clock::now();
@@ -263,6 +264,9 @@ EpisodeResult EpisodeRunner::result() const {
   r.cost_of_transport = distance >= 1e-3 && weight_n_ > 0 ? energy_ / (weight_n_ * distance)
                                                           : std::numeric_limits<double>::quiet_NaN();
   r.fitness = energy_penalty_ > 0 ? fitness_ - energy_penalty_ * energy_ : fitness_;
+  if (weight_aborted_by_time_ && aborted_ && r.fitness > 0 && total_steps_ > 0) {
+    r.fitness *= std::min(1.0, static_cast<double>(step_) / static_cast<double>(total_steps_));
+  }
   r.steps = step_;
   r.sim_seconds = static_cast<double>(step_) * step_seconds_;
   r.aborted = aborted_;

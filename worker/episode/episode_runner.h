@@ -110,6 +110,7 @@ class EpisodeRunner {
   Eigen::Vector3d start_feet_ = Eigen::Vector3d::Zero();
   double weight_n_ = 0;
   double energy_penalty_ = 0;
+  bool weight_aborted_by_time_ = false;
   bool done_ = false;
   bool aborted_ = false;
   std::string abort_reason_;

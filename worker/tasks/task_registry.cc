@@ -43,6 +43,27 @@ const std::vector<AnalyticTask>& AnalyticTasks() {
          for (double x : g) sum += x * x - 10.0 * std::cos(2 * std::numbers::pi * x);
          return -sum;
        }},
+      // The two functions the CMA-ES authors' reference figures are quoted for (tests/master/
+      // cma_es_test.cc holds them): ill-conditioned (axis scales 1 to 1e3) and curved-valley.
+      {"ellipsoid",
+       [](std::span<const double> g) {
+         const double last = static_cast<double>(g.size()) - 1;
+         double sum = 0;
+         for (size_t i = 0; i < g.size(); ++i) {
+           const double exponent = last > 0 ? 6.0 * static_cast<double>(i) / last : 0.0;
+           sum += std::pow(10.0, exponent) * g[i] * g[i];
+         }
+         return -sum;
+       }},
+      {"rosenbrock",
+       [](std::span<const double> g) {
+         double sum = 0;
+         for (size_t i = 0; i + 1 < g.size(); ++i) {
+           const double valley = g[i] * g[i] - g[i + 1], offset = g[i] - 1;
+           sum += 100 * valley * valley + offset * offset;
+         }
+         return -sum;
+       }},
   };
   return tasks;
 }
