@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include <CLI/CLI.hpp>
+
 #include "common/setup_loader.h"
 
 namespace simloid {

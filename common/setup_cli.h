@@ -4,9 +4,13 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "proto/setup.pb.h"
+
+// Declared, not included: CLI11 costs every file that includes it about 10 s of compiling, and
+// the command files that take a setup only need the struct below.
+namespace CLI {
+class App;
+}
 
 namespace simloid {
 

@@ -1,6 +1,6 @@
 # evo-worker: the subcommands and worker mode (worker_mode.cc: the process supervisor joining
-# Session to the episode runner). Subcommands register themselves through static registrars,
-# which is why they are sources of the executable and not a library (a linker would drop them).
+# Session to the episode runner). main.cc declares every command's options and is the one source
+# that includes CLI11 (commands.h says why).
 add_executable(evo-worker
   main.cc
   bench_cmd.cc

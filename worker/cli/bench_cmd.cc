@@ -10,22 +10,17 @@
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
 #include "simloid/build_info.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/episode/episode_runner.h"
 
 namespace simloid::cli {
 namespace {
 
-struct BenchOptions {
-  SetupCli setup;
-  int rounds = 5;
-  int steps = 2000;
-  bool json = false;
-};
-
 double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+
+}  // namespace
 
 int RunBench(const BenchOptions& o) {
   int code = 0;
@@ -94,15 +89,4 @@ int RunBench(const BenchOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<BenchOptions>();
-  CLI::App* cmd = app.add_subcommand("bench", "steps per second of the episode loop vs bare ODE");
-  AddSetupOptions(*cmd, opts->setup, /*required=*/false);
-  cmd->add_option("--rounds", opts->rounds, "alternating measurement rounds")->check(CLI::Range(1, 1000));
-  cmd->add_option("--steps", opts->steps, "physics steps per round")->check(CLI::Range(10, 10000000));
-  cmd->add_flag("--json", opts->json, "print the result as JSON");
-  cmd->callback([opts, &action] { action = [opts] { return RunBench(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -6,23 +6,18 @@
 #include <vector>
 
 #include "common/setup_cli.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 
 namespace simloid::cli {
 namespace {
 
-struct ControllerOptions {
-  SetupCli setup;
-  std::string genome_path;
-  double seconds = 0;
-  bool csv = false;
-};
-
 int Fail(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return 2;
 }
+
+}  // namespace
 
 int RunController(const ControllerOptions& o) {
   int code = 0;
@@ -75,16 +70,4 @@ int RunController(const ControllerOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<ControllerOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "controller", "print the controller's target angles (radians) over time, without physics");
-  AddSetupOptions(*cmd, opts->setup);
-  AddGenomeOption(*cmd, opts->genome_path);
-  cmd->add_option("--seconds", opts->seconds, "simulated seconds to print")->required();
-  cmd->add_flag("--csv", opts->csv, "comma-separated, full precision");
-  cmd->callback([opts, &action] { action = [opts] { return RunController(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -8,7 +8,7 @@
 #include "common/seeds.h"
 #include "common/setup_cli.h"
 #include "simloid/build_info.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
@@ -17,16 +17,9 @@
 namespace simloid::cli {
 namespace {
 
-struct EvalOptions {
-  SetupCli setup;
-  std::string genome_path;
-  std::string trace_path;
-  std::string replay_path;
-  std::optional<uint64_t> episode_seed;
-  bool json = false;
-};
-
 // Without --genome the controller's own initial values are played (all zeros for most).
+}  // namespace
+
 int RunEval(const EvalOptions& o) {
   int code = 0;
   auto setup = LoadSetupForCommand(o.setup, code);
@@ -144,19 +137,4 @@ int RunEval(const EvalOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<EvalOptions>();
-  CLI::App* cmd = app.add_subcommand("eval", "run one episode here and print its result");
-  AddSetupOptions(*cmd, opts->setup);
-  AddGenomeOption(*cmd, opts->genome_path);
-  cmd->add_option("--episode-seed", opts->episode_seed,
-                  "episode seed (default: generation 0's, as evo-ctl best reports it)");
-  cmd->add_option("--trace", opts->trace_path, "write one CSV row per physics step to this file");
-  cmd->add_option("--replay", opts->replay_path,
-                  "write the episode for the viewers (link poses, contacts, servos at 50 fps) as JSON");
-  cmd->add_flag("--json", opts->json, "print the result as JSON");
-  cmd->callback([opts, &action] { action = [opts] { return RunEval(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -9,7 +9,7 @@
 
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/keyframe_export.h"
 #include "worker/controllers/sine_controller.h"
@@ -19,21 +19,12 @@
 namespace simloid::cli {
 namespace {
 
-struct ExportOptions {
-  SetupCli setup;
-  std::string genome_path;
-  double hz = 10;
-  bool period = false;
-  double seconds = 0;  // 0 = task.episode_seconds
-  std::string out_path;
-  std::string format = "keyframes";
-  std::vector<std::string> invert;
-};
-
 int Fail(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return 2;
 }
+
+}  // namespace
 
 int RunExport(const ExportOptions& o) {
   int code = 0;
@@ -103,22 +94,4 @@ int RunExport(const ExportOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<ExportOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "export-keyframes", "record the controller's targets as keyframes (or a RoboPlus .mtn file)");
-  AddSetupOptions(*cmd, opts->setup);
-  AddGenomeOption(*cmd, opts->genome_path);
-  cmd->add_option("--hz", opts->hz, "keyframes per second (default 10, §5.2)");
-  cmd->add_flag("--period", opts->period, "export one full-step period as a loop");
-  cmd->add_option("--seconds", opts->seconds,
-                  "seconds to record (default task.episode_seconds; with --period: to search)");
-  cmd->add_option("--out", opts->out_path, "output file")->required();
-  cmd->add_option("--format", opts->format, "keyframes (default) or mtn");
-  cmd->add_option("--invert", opts->invert,
-                  "mtn only: flip this servo's unit direction (repeatable; see docs/keyframes.md)");
-  cmd->callback([opts, &action] { action = [opts] { return RunExport(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -5,16 +5,10 @@
 
 #include "common/json_io.h"
 #include "common/setup_cli.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 
 namespace simloid::cli {
-namespace {
-
-struct GenomeOptions {
-  SetupCli setup;
-  bool json = false;
-};
 
 int RunGenome(const GenomeOptions& o) {
   int code = 0;
@@ -51,13 +45,4 @@ int RunGenome(const GenomeOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<GenomeOptions>();
-  CLI::App* cmd = app.add_subcommand("genome", "print the genome layout of the setup's controller");
-  AddSetupOptions(*cmd, opts->setup);
-  cmd->add_flag("--json", opts->json, "print {size, genes: [{name, min, max, init}]} as JSON");
-  cmd->callback([opts, &action] { action = [opts] { return RunGenome(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -7,16 +7,11 @@
 
 #include "common/json_io.h"
 #include "common/setup_loader.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/robot/robot_model.h"
 
 namespace simloid::cli {
 namespace {
-
-struct RobotOptions {
-  std::string model;
-  bool json = false;
-};
 
 const char* ShapeName(sim::Shape::Type t) {
   switch (t) {
@@ -31,6 +26,8 @@ const char* ShapeName(sim::Shape::Type t) {
 }
 
 Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace
 
 int RunRobot(const RobotOptions& o) {
   // The default is the model the default setup simulates, found the way setups find it.
@@ -148,14 +145,4 @@ int RunRobot(const RobotOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<RobotOptions>();
-  CLI::App* cmd = app.add_subcommand("robot", "describe a robot model (URDF) as it is simulated");
-  cmd->add_option("--model", opts->model,
-                  "URDF file (default: the default setup's robot.model, bioloid.urdf)");
-  cmd->add_flag("--json", opts->json, "print the description as JSON");
-  cmd->callback([opts, &action] { action = [opts] { return RunRobot(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -10,7 +10,7 @@
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
 #include "simloid/build_info.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
@@ -19,16 +19,6 @@
 namespace simloid::cli {
 namespace {
 
-struct RobustnessOptions {
-  SetupCli setup;
-  std::string genome_path;
-  std::string suite_path;
-  uint32_t trials = 20;
-  std::string replay_path;
-  uint32_t replay_trial = 0;
-  bool json = false;
-};
-
 // Linear interpolation between order statistics, as AggregateFitness's QUANTILE.
 double Quantile(const std::vector<double>& sorted, double q) {
   Evaluation e;
@@ -36,6 +26,8 @@ double Quantile(const std::vector<double>& sorted, double q) {
   e.set_quantile(q);
   return AggregateFitness(e, sorted);
 }
+
+}  // namespace
 
 int RunRobustness(const RobustnessOptions& o) {
   int code = 0;
@@ -157,23 +149,4 @@ int RunRobustness(const RobustnessOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<RobustnessOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "robustness", "play a genome in N randomized worlds that evolution never meets");
-  AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
-  cmd->add_option("--trials", opts->trials, "number of worlds (default 20)");
-  cmd->add_option("--suite", opts->suite_path,
-                  "setup file whose randomization section replaces the setup's "
-                  "(e.g. deploy/suites/standard.pbtxt)");
-  cmd->add_option("--replay", opts->replay_path,
-                  "write one trial for the viewers (as eval --replay) to this JSON file");
-  cmd->add_option("--replay-trial", opts->replay_trial,
-                  "which trial --replay records: its index in the JSON fitness list (default 0)");
-  cmd->add_flag("--json", opts->json, "print the result as JSON");
-  cmd->callback([opts, &action] { action = [opts] { return RunRobustness(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -9,23 +9,19 @@
 #include <spdlog/spdlog.h>
 
 #include "common/setup_cli.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/remote/tcp_server.h"
 
 namespace simloid::cli {
 namespace {
-
-struct ServeOptions {
-  SetupCli setup;
-  remote::ServerOptions server;
-  double idle_timeout_seconds = 120;
-};
 
 std::atomic<remote::TcpServer*> g_server{nullptr};
 
 void OnSignal(int) {
   if (remote::TcpServer* s = g_server.load()) s->Stop();
 }
+
+}  // namespace
 
 int RunServe(ServeOptions& o) {
   // The log goes to stderr: stdout carries only the "listening on" line scripts read.
@@ -67,25 +63,4 @@ int RunServe(ServeOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<ServeOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "serve", "let external controllers drive the robot over TCP, one episode per connection");
-  AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--listen", opts->server.listen, "host:port to listen on (port 0: any free one)")
-      ->capture_default_str();
-  cmd->add_option("--max-sessions", opts->server.max_sessions,
-                  "connections served at once; more are refused with an error line")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 4096));
-  cmd->add_option("--idle-timeout", opts->idle_timeout_seconds,
-                  "seconds a client may stay silent before it is disconnected")
-      ->capture_default_str();
-  cmd->add_option("--max-line", opts->server.max_line_bytes, "longest command line in bytes")
-      ->capture_default_str()
-      ->check(CLI::Range(256, 1 << 20));
-  cmd->callback([opts, &action] { action = [opts] { return RunServe(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli

@@ -8,20 +8,13 @@
 #include "common/seeds.h"
 #include "common/setup_cli.h"
 #include "viewer/viewer.h"
-#include "worker/cli/command.h"
+#include "worker/cli/commands.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
 #include "worker/tasks/task_registry.h"
 
 namespace simloid::cli {
-namespace {
-
-struct ViewOptions {
-  SetupCli setup;
-  std::string genome_path, out_path;
-  std::optional<uint64_t> episode_seed;
-};
 
 int RunView(const ViewOptions& o) {
   int code = 0;
@@ -75,16 +68,4 @@ int RunView(const ViewOptions& o) {
   return 0;
 }
 
-const CommandRegistrar kRegistrar([](CLI::App& app, std::function<int()>& action) {
-  auto opts = std::make_shared<ViewOptions>();
-  CLI::App* cmd = app.add_subcommand("view", "run one episode and write it as an HTML replay page");
-  AddSetupOptions(*cmd, opts->setup);
-  cmd->add_option("--genome", opts->genome_path, "genome file (default: the controller's initial values)");
-  cmd->add_option("--episode-seed", opts->episode_seed,
-                  "episode seed (default: generation 0's, as evo-ctl best reports it)");
-  cmd->add_option("--out", opts->out_path, "HTML file to write (self-contained)")->required();
-  cmd->callback([opts, &action] { action = [opts] { return RunView(*opts); }; });
-});
-
-}  // namespace
 }  // namespace simloid::cli
