@@ -314,6 +314,25 @@ TEST(EpisodeTest, AbortedEpisodesWeightedByTheTimeTheyLasted) {
   EXPECT_EQ(backwards_weighted.fitness, backwards.fitness);
 }
 
+// The evolved gaits in deploy/gaits/ replay the figures their headers record, to the bit: a
+// change in the physics, the servo model or the controller shows up here, not in a user's lab.
+TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
+  struct Shipped {
+    const char* setup;
+    const char* genome;
+    double fitness;
+  };
+  for (const Shipped& g : {Shipped{"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648}}) {
+    simloid::Setup setup = Load(g.setup);
+    auto genome = ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
+    ASSERT_TRUE(genome.ok()) << genome.error().message;
+    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->aborted) << g.genome << ": " << r->abort_reason;
+    EXPECT_EQ(r->fitness, g.fitness) << g.genome;
+  }
+}
+
 simloid::Setup Randomized(std::vector<std::string> more = {}) {
   std::vector<std::string> o = {"task.episode_seconds=2", "servo.model=AX12"};
   o.insert(o.end(), more.begin(), more.end());
