@@ -6,6 +6,7 @@ add_executable(evo-worker
   bench_cmd.cc
   controller_cmd.cc
   eval_cmd.cc
+  replay_output.cc
   export_keyframes_cmd.cc
   genome_cmd.cc
   robot_cmd.cc

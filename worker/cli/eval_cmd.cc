@@ -9,10 +9,10 @@
 #include "common/setup_cli.h"
 #include "simloid/build_info.h"
 #include "worker/cli/commands.h"
+#include "worker/cli/replay_output.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
-#include "worker/tasks/task_registry.h"
 
 namespace simloid::cli {
 namespace {
@@ -43,16 +43,7 @@ int RunEval(const EvalOptions& o) {
   std::ofstream replay_out;
   ReplayRecorder replay;
   if (!o.replay_path.empty()) {
-    if (IsAnalyticTask(setup->task().type())) {
-      std::fprintf(stderr, "error: --replay: task.type %s has no physics to replay\n",
-                   setup->task().type().c_str());
-      return 2;
-    }
-    replay_out.open(o.replay_path, std::ios::trunc);
-    if (!replay_out) {
-      std::fprintf(stderr, "error: %s: cannot open replay file for writing\n", o.replay_path.c_str());
-      return 2;
-    }
+    if (!OpenReplayOutput(*setup, o.replay_path, replay_out)) return 2;
     options.replay = &replay;
   }
   // By default the episode every generation of a run without randomized episodes meets, so the
