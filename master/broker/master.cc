@@ -446,6 +446,8 @@ Status Master::CompleteGeneration(LiveRun& run) {
     g.sigma = run.sigma;
     Write(store_->PutGeneration(run.record.id, g));
     run.record.best_fitness = g.best;
+    if (g.best && (!run.record.best_so_far || *g.best > *run.record.best_so_far))
+      run.record.best_so_far = g.best;
     run.record.mean_fitness = g.mean;
     run.dirty = true;
     spdlog::info("run {} '{}' gen {}: best {} mean {} min {}{} ({:.0f} evals/s)", run.record.id,

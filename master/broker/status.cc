@@ -48,6 +48,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   s.error = r.error;
   s.generation = r.generation;
   s.best_fitness = r.best_fitness;
+  s.best_so_far = r.best_so_far;
   s.mean_fitness = r.mean_fitness;
   s.evaluations = r.evaluations;
   s.duplicates = r.duplicates;
@@ -72,6 +73,14 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
       s.seconds_to_limit =
           (e.max_generations() - r.generation) * per_generation / r.evals_per_second;
     }
+    // A CMA-ES budget usually ends the run long before its generation limit (100,000 in the
+    // shipped setups would read "17 days").
+    const uint64_t budget = e.algorithm() == Evolution::CMA_ES ? e.cma_es().max_evaluations() : 0;
+    if (r.live() && r.evals_per_second > 0 && budget > 0) {
+      const double left = budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
+      const double seconds = left / r.evals_per_second;
+      if (!s.seconds_to_limit || seconds < *s.seconds_to_limit) s.seconds_to_limit = seconds;
+    }
   }
   return s;
 }
@@ -90,6 +99,7 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
     v["max_generations"] = r.max_generations;
     v["population"] = r.population;
     v["best_fitness"] = Optional(r.best_fitness);
+    v["best_so_far"] = Optional(r.best_so_far);
     v["mean_fitness"] = Optional(r.mean_fitness);
     v["evaluations"] = r.evaluations;
     v["duplicates"] = r.duplicates;
@@ -194,6 +204,9 @@ Result<Json> HistoryDocument(store::Store& store, const std::string& run_key) {
 std::string FormatStatus(const Json& doc) {
   std::string out;
   char line[512];
+  // "best" is the run's best so far, "mean" the last completed generation's: a CMA-ES
+  // generation's best falls and rises, and the question a glance at status answers is how
+  // good the run got.
   std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n", "run",
                 "name", "state", "generation", "best", "mean", "evaluations", "evals/s",
                 "to limit");
@@ -205,7 +218,7 @@ std::string FormatStatus(const Json& doc) {
       std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n",
                     Num(Member(r, "id"), "%.0f").c_str(), Str(Member(r, "name")).c_str(),
                     Str(Member(r, "state")).c_str(), gen.c_str(),
-                    Num(Member(r, "best_fitness")).c_str(), Num(Member(r, "mean_fitness")).c_str(),
+                    Num(Member(r, "best_so_far")).c_str(), Num(Member(r, "mean_fitness")).c_str(),
                     Num(Member(r, "evaluations"), "%.0f").c_str(),
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());

@@ -17,7 +17,8 @@ struct RunStatus {
   std::string name, state, stop_reason;
   std::string error;  // why the run paused itself: "WORKER: message"
   uint64_t generation = 0, max_generations = 0, population = 0;
-  std::optional<double> best_fitness, mean_fitness;
+  std::optional<double> best_fitness, mean_fitness;  // of the last completed generation
+  std::optional<double> best_so_far;                 // of every completed generation
   uint64_t evaluations = 0, duplicates = 0;
   double evals_per_second = 0;
   std::optional<double> seconds_to_limit;  // at the current rate; none when ended or unknown

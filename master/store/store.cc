@@ -733,7 +733,8 @@ Result<std::optional<std::string>> Store::GetMeta(const std::string& key) {
 #define SIMLOID_RUN_COLUMNS                                                              \
   "id, name, setup_text, setup_hash, seed, state, generation, evaluations, duplicates, " \
   "stale, created_at, finished_at, stop_reason, best_fitness, mean_fitness, evals_per_second, " \
-  "algorithm, sigma, restarts, error"
+  "algorithm, sigma, restarts, error, "                                                  \
+  "(SELECT MAX(best) FROM generations g WHERE g.run_id = runs.id AND g.state = 'done')"
 
 namespace {
 
@@ -777,6 +778,7 @@ Result<RunRecord> ReadRun(const S& q, const std::string& path) {
   r.sigma = q.ColOptReal(17);
   r.restarts = static_cast<uint32_t>(q.ColInt(18));
   r.error = q.ColText(19);
+  r.best_so_far = q.ColOptReal(20);
   return r;
 }
 }  // namespace

@@ -64,6 +64,10 @@ struct RunRecord {
   // Aggregates of the last completed generation, so status never scans (schema 2).
   std::optional<double> best_fitness;
   std::optional<double> mean_fitness;
+  // The best of every completed generation: with CMA-ES or re-evaluated survivors a generation's
+  // best can fall, and users ask how good the run got. Read from the generations table (one
+  // index range per run); never written.
+  std::optional<double> best_so_far;
   double evals_per_second = 0;
   // The optimizer (schema 3): "GA" or "CMA_ES", its step size (none for the GA) and restarts.
   std::string algorithm = "GA";

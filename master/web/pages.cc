@@ -190,7 +190,7 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
          (r.stop_reason.empty() ? "" : " <span class=\"dim\">" + Escape(r.stop_reason) + "</span>") +
          "</td><td class=\"num\">" + std::to_string(r.generation) +
          (s.max_generations ? " / " + std::to_string(s.max_generations) : "") +
-         "</td><td class=\"num\">" + Opt(r.best_fitness) + "</td><td class=\"num\">" +
+         "</td><td class=\"num\">" + Opt(r.best_so_far) + "</td><td class=\"num\">" +
          Opt(r.mean_fitness) + "</td><td class=\"num\">" + std::to_string(r.evaluations) +
          "</td><td class=\"num\">" + Fixed(r.evals_per_second, 1) + "</td><td>" +
          When(r.created_at) + "</td><td class=\"mono dim\">" + Escape(r.setup_hash.substr(0, 10)) +
@@ -251,10 +251,15 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
     b += "<dt>" + Escape(k) + "</dt><dd>" + v + "</dd>";
   };
   kv("state", StateBadge(r.state) + (r.stop_reason.empty() ? "" : " " + Escape(r.stop_reason)));
+  if (!r.error.empty())
+    kv("paused by failures", "<span class=\"mono\" id=\"run-error\">" + Escape(r.error) +
+                                 "</span> (the first error of the streak; evo-ctl resume retries)");
   kv("generation", std::to_string(r.generation) + " (counted from 0" +
                        (s.max_generations ? "; limit " + std::to_string(s.max_generations) + " generations)" : ")"));
   kv("population", std::to_string(s.population));
-  kv("best fitness", "<span class=\"mono\">" + Opt(r.best_fitness, 6) + "</span> (last completed generation)");
+  kv("best fitness", "<span class=\"mono\">" + Opt(r.best_so_far, 6) +
+                         "</span> (the run's best; the last completed generation's: " +
+                         Opt(r.best_fitness, 6) + ")");
   kv("mean fitness", "<span class=\"mono\">" + Opt(r.mean_fitness, 6) + "</span>");
   kv("evaluations", std::to_string(r.evaluations) + " (" + std::to_string(r.duplicates) +
                         " duplicate, " + std::to_string(r.stale) + " stale results dropped)");

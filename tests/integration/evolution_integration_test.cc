@@ -397,6 +397,12 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
   EXPECT_TRUE(run.at("sigma").is_number());
   EXPECT_GE(run.at("restarts").get<double>(), 1) << "the setup should cross an IPOP restart";
   EXPECT_NE(ref.history.find("generation,best,mean,min,sigma"), std::string::npos);
+  // "best so far" is the best of every generation, which is what `best` replays; after the
+  // restarts the last generation's best is below it, so the two fields must differ here.
+  auto best_doc = ParseJson(ref.best);
+  ASSERT_TRUE(best_doc.ok()) << ref.best;
+  EXPECT_EQ(run.at("best_so_far").get<double>(), best_doc->at("fitness").get<double>());
+  EXPECT_LT(run.at("best_fitness").get<double>(), run.at("best_so_far").get<double>());
 
   const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
   auto master = StartMaster(bind, true, kCmaSetup);

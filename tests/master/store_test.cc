@@ -389,5 +389,32 @@ TEST_F(StoreTest, BestPrefersHighestThenEarliest) {
   EXPECT_EQ((*best)->genome, (std::vector<double>{1.0, 1.0}));
 }
 
+// The run's best so far is the best of the completed generations only: a generation still
+// being evaluated has no best yet, and a later, worse generation does not lower it.
+TEST_F(StoreTest, BestSoFarIsTheBestOfTheCompletedGenerations) {
+  auto s = Store::Open(Path("best.db"), Store::Mode::kReadWrite);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_TRUE((*s)->Begin().ok());
+  auto run = (*s)->AddRun(SampleRun());
+  ASSERT_TRUE(run.ok());
+  EXPECT_FALSE((*s)->FindRun("sphere")->best_so_far.has_value());
+  const double bests[] = {2.0, 3.5, 1.0, 9.0};
+  for (uint64_t k = 0; k < 4; ++k) {
+    GenerationRecord g;
+    g.generation = k;
+    g.best = bests[k];
+    g.state = k < 3 ? GenerationState::kDone : GenerationState::kEvaluating;
+    ASSERT_TRUE((*s)->PutGeneration(*run, g).ok());
+  }
+  ASSERT_TRUE((*s)->Commit().ok());
+  auto found = (*s)->FindRun("sphere");
+  ASSERT_TRUE(found.ok());
+  EXPECT_EQ(found->best_so_far, std::optional<double>(3.5));
+  auto all = (*s)->Runs();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->at(0).best_so_far, std::optional<double>(3.5));
+}
+
 }  // namespace
 }  // namespace simloid::store
+

@@ -78,6 +78,11 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
     run.generation = generations;
     run.state = store::RunState::kFinished;
     auto id = (*s)->AddRun(run);
+    if (k == 1) {  // paused itself: the page shows why, escaped
+      run.id = *id;
+      run.error = "w/7: episode <failed>";
+      EXPECT_TRUE((*s)->UpdateRun(run).ok());
+    }
     EXPECT_TRUE(id.ok());
     for (uint64_t g = 0; g < generations; ++g) {
       EXPECT_TRUE((*s)->PutGeneration(*id, Gen(g, 0.1 * g, 0.05 * g, 0)).ok());
@@ -117,6 +122,8 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
   EXPECT_NE(run.body.find("data-series=\"best\" data-points=\"12\""), std::string::npos);
   EXPECT_NE(run.body.find("data-event=\"parameter change"), std::string::npos) << "event marked";
   EXPECT_NE(run.body.find("id=\"setup\""), std::string::npos);
+  EXPECT_NE(run.body.find("id=\"run-error\">w/7: episode &lt;failed&gt;</span>"), std::string::npos);
+  EXPECT_EQ(RunPage(**s, "1", false, ctx, false).body.find("run-error"), std::string::npos);
   Response ind = IndividualPage(**s, "2", 11, 3, ctx);
   EXPECT_EQ(ind.status, 200);
   EXPECT_NE(ind.body.find("data-src=\"/api/replay/2/11/3\""), std::string::npos);

@@ -1,0 +1,44 @@
+#include "master/broker/status.h"
+
+#include <gtest/gtest.h>
+
+namespace simloid::master {
+namespace {
+
+store::RunRecord Running(const std::string& evolution, uint64_t generation, uint64_t evaluations,
+                         double evals_per_second) {
+  store::RunRecord r;
+  r.name = "r";
+  r.setup_text = "name: \"r\" controller { type: \"sine\" } task { type: \"sphere\" } evolution { " +
+                 evolution + " }";
+  r.generation = generation;
+  r.evaluations = evaluations;
+  r.evals_per_second = evals_per_second;
+  return r;
+}
+
+// The GA's generation limit is the only one it has: (60 - 10) generations of 35 new
+// individuals at 5/s.
+TEST(RunStatus, GaTimeToLimitCountsTheGenerationsLeft) {
+  const RunStatus s = RunStatusFromRecord(
+      Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5));
+  ASSERT_TRUE(s.seconds_to_limit.has_value());
+  EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 50 * 35 / 5.0);
+}
+
+// A CMA-ES run with an evaluation budget ends at the budget, not at a generation limit that
+// it will never reach: 2,000 evaluations left at 4/s.
+TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
+  const std::string cma = "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
+                          "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  RunStatus s = RunStatusFromRecord(Running(cma, 99, 1000, 4));
+  ASSERT_TRUE(s.seconds_to_limit.has_value());
+  EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 500);
+  // Past the budget (the last generation finishing): nothing left, never negative.
+  s = RunStatusFromRecord(Running(cma, 99, 3010, 4));
+  ASSERT_TRUE(s.seconds_to_limit.has_value());
+  EXPECT_EQ(*s.seconds_to_limit, 0);
+}
+
+}  // namespace
+}  // namespace simloid::master
