@@ -1,6 +1,7 @@
 #include "common/setup_loader.h"
 
 #include <algorithm>
+#include <span>
 #include <charconv>
 #include <cinttypes>
 #include <cmath>
@@ -192,6 +193,12 @@ bool DiffersFromDefault(const pb::Message& m, const pb::Message& d, const pb::Fi
   }
 }
 
+// The GA's breeding fields, which mean nothing to CMA-ES (the cma_es block sizes and breeds its
+// generations), like the init spread that sigma0 replaces.
+constexpr const char* kGaOnlyFields[] = {"population", "selection", "padding",
+                                         "individual_mutation_probability",
+                                         "gene_mutation_probability", "gene_mutation_sigma"};
+
 void CollectAlgorithmViolations(const Setup& s, std::vector<Violation>& out) {
   const Evolution& e = s.evolution();
   const Evolution& defaults = DefaultSetup().evolution();
@@ -213,11 +220,7 @@ void CollectAlgorithmViolations(const Setup& s, std::vector<Violation>& out) {
     }
     return;
   }
-  // CMA_ES: the GA's breeding fields (and the init spread, which sigma0 replaces) mean nothing.
-  const char* const kGaOnly[] = {"population", "selection", "padding",
-                                 "individual_mutation_probability", "gene_mutation_probability",
-                                 "gene_mutation_sigma"};
-  for (const char* name : kGaOnly) {
+  for (const char* name : kGaOnlyFields) {
     const pb::FieldDescriptor* f = Evolution::descriptor()->FindFieldByName(name);
     if (!DiffersFromDefault(e, defaults, f)) continue;
     std::string got;
@@ -486,12 +489,15 @@ void PrintScalar(const pb::Message& m, const pb::FieldDescriptor* f, int index,
 
 // Text format with every field written, defaults included, in declaration order; map entries
 // sorted by key so the text (and so the setup hash) is canonical.
-void PrintMessage(const pb::Message& m, int depth, std::string& out) {
+// `skip`: fields left out (EvolutionInForceText); a descriptor names one field of one message.
+void PrintMessage(const pb::Message& m, int depth, std::string& out,
+                  std::span<const pb::FieldDescriptor* const> skip = {}) {
   const pb::Descriptor* d = m.GetDescriptor();
   const pb::Reflection* r = m.GetReflection();
   std::string indent(static_cast<size_t>(depth) * 2, ' ');
   for (int i = 0; i < d->field_count(); ++i) {
     const pb::FieldDescriptor* f = d->field(i);
+    if (std::find(skip.begin(), skip.end(), f) != skip.end()) continue;
     if (f->is_map()) {
       std::vector<std::pair<std::string, std::string>> entries;
       for (int k = 0; k < r->FieldSize(m, f); ++k) {
@@ -510,7 +516,7 @@ void PrintMessage(const pb::Message& m, int depth, std::string& out) {
       for (int k = 0; k < r->FieldSize(m, f); ++k) {
         if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
           out += indent + f->name() + " {\n";
-          PrintMessage(r->GetRepeatedMessage(m, f, k), depth + 1, out);
+          PrintMessage(r->GetRepeatedMessage(m, f, k), depth + 1, out, skip);
           out += indent + "}\n";
         } else {
           out += indent + f->name() + ": ";
@@ -527,7 +533,7 @@ void PrintMessage(const pb::Message& m, int depth, std::string& out) {
       if ((t == Randomization::descriptor() || t == Interval::descriptor()) && !r->HasField(m, f))
         continue;
       out += indent + f->name() + " {\n";
-      PrintMessage(r->GetMessage(m, f), depth + 1, out);
+      PrintMessage(r->GetMessage(m, f), depth + 1, out, skip);
       out += indent + "}\n";
     } else {
       out += indent + f->name() + ": ";
@@ -562,6 +568,20 @@ void ResolveRelative(std::string* path, const fs::path& setup_dir) {
 }
 
 }  // namespace
+
+std::string EvolutionInForceText(const Evolution& evolution) {
+  std::vector<const pb::FieldDescriptor*> skip;
+  if (evolution.algorithm() == Evolution::CMA_ES) {
+    for (const char* name : kGaOnlyFields)
+      skip.push_back(Evolution::descriptor()->FindFieldByName(name));
+    skip.push_back(Init::descriptor()->FindFieldByName("sigma"));
+  } else {
+    skip.push_back(Evolution::descriptor()->FindFieldByName("cma_es"));
+  }
+  std::string out = "evolution {\n";
+  PrintMessage(evolution, 1, out, skip);
+  return out + "}\n";
+}
 
 const Setup& DefaultSetup() {
   static const Setup* defaults = [] {

@@ -40,6 +40,12 @@ Status ValidateSetup(const Setup& setup, const std::string& origin);
 // Fully resolved setup in text format, every field written (also the defaults).
 std::string SetupToText(const Setup& setup);
 
+// The evolution block as text without the fields its algorithm does not read (the GA's breeding
+// fields and init.sigma on a CMA-ES run, the cma_es block on a GA run), for pages that show a
+// run's parameters: the resolved setup holds every field's default, which would list a
+// population of 50 on a CMA-ES run.
+std::string EvolutionInForceText(const Evolution& evolution);
+
 // Stable 128-bit hash of the canonical text (32 hex digits: two FNV-1a 64 hashes with different
 // offset bases), identifying a setup across processes. Not cryptographic: it tells setups apart,
 // it does not authenticate them.

@@ -287,14 +287,7 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   }
   auto setup = ParseSetupText(r.setup_text, "run " + std::to_string(r.id));
   if (setup.ok()) {
-    Setup evo_only;
-    *evo_only.mutable_evolution() = setup->evolution();
-    std::string text = SetupToText(evo_only);
-    const size_t open = text.find("evolution {");
-    if (open != std::string::npos) {
-      const size_t close = text.find("\n}", open);
-      text = text.substr(open, close == std::string::npos ? std::string::npos : close - open + 2);
-    }
+    const std::string text = EvolutionInForceText(setup->evolution());
     b += "<p class=\"dim\">Parameters in force (evo-ctl set changes them between generations):</p><pre id=\"evolution\">" +
          Escape(text) + "</pre>";
   }

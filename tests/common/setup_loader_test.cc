@@ -173,6 +173,22 @@ TEST_F(SetupLoaderTest, AlgorithmFieldsAreChecked) {
   EXPECT_TRUE(LoadSetup({Write("ga.pbtxt", SetupToText(DefaultSetup())), {}}).ok());
 }
 
+// A run page lists only what the run's algorithm reads: no population of 50 on a CMA-ES run,
+// no cma_es block on a GA run.
+TEST_F(SetupLoaderTest, EvolutionInForceListsOnlyTheAlgorithmsFields) {
+  auto cma = LoadSetup({"", {"evolution.algorithm=CMA_ES", "evolution.cma_es.sigma0=0.02"}});
+  ASSERT_TRUE(cma.ok()) << cma.error().message;
+  const std::string cma_text = EvolutionInForceText(cma->evolution());
+  for (const char* absent : {"population:", "selection:", "padding:", "mutation", "  sigma:"})
+    EXPECT_EQ(cma_text.find(absent), std::string::npos) << absent << " in\n" << cma_text;
+  for (const char* present : {"algorithm: CMA_ES", "cma_es {", "sigma0: 0.02", "init {", "mean:"})
+    EXPECT_NE(cma_text.find(present), std::string::npos) << present << " not in\n" << cma_text;
+  const std::string ga_text = EvolutionInForceText(DefaultSetup().evolution());
+  EXPECT_EQ(ga_text.find("cma_es"), std::string::npos) << ga_text;
+  for (const char* present : {"population: 50", "selection: 15", "gene_mutation_sigma:", "sigma:"})
+    EXPECT_NE(ga_text.find(present), std::string::npos) << present << " not in\n" << ga_text;
+}
+
 TEST_F(SetupLoaderTest, DumpRoundTripsAndHashIsStable) {
   auto s = LoadSetup({"", {"seed=42", "controller.pose.angles_rad.l_knee=-0.25",
                            "simulation.cfm=1e-7"}});
