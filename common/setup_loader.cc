@@ -263,6 +263,11 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
                    "less than controller.sine.max_frequency_hz (" +
                        FormatNumber(s.controller().sine().max_frequency_hz()) + ")",
                    FormatNumber(s.controller().sine().min_frequency_hz())});
+  if (s.controller().sine().half_period_mirror() && !s.controller().sine().symmetric())
+    out.push_back({"controller.sine.half_period_mirror",
+                   "false unless controller.sine.symmetric is true (it says how a pair's right "
+                   "servo follows the left one)",
+                   "true"});
   if (s.controller().type().empty())
     out.push_back({"controller.type", "a controller name", "\"\""});
   if (s.task().type().empty()) out.push_back({"task.type", "a task name", "\"\""});

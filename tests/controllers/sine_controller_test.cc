@@ -163,6 +163,38 @@ TEST(SineController, SymmetricPairsMirrorAboutTheOffsetForEveryN) {
   }
 }
 
+// half_period_mirror follows the thesis's motivation instead of its equation: for every N the
+// right servo plays the left one's function half a period later, and the left side's targets
+// (the primary of each pair) keep the bits they have without the option.
+TEST(SineController, HalfPeriodMirrorShiftsEveryHarmonicByHalfAPeriod) {
+  for (uint32_t n = 1; n <= 3; ++n) {
+    simloid::Setup thesis = SineSetup(n, true), shifted = SineSetup(n, true);
+    shifted.mutable_controller()->mutable_sine()->set_half_period_mirror(true);
+    auto genome = RandomGenome(DescribeGenome(shifted, BioloidServos())->size(), 21 + n);
+    ASSERT_EQ(genome.size(), DescribeGenome(thesis, BioloidServos())->size());
+    auto c = CreateController(shifted, BioloidServos(), genome);
+    auto e = CreateController(thesis, BioloidServos(), genome);
+    ASSERT_TRUE(c.ok() && e.ok());
+    const double period = 1.0 / SineFrequencyHz(shifted.controller().sine(), genome[0]);
+    for (int k = 0; k < 200; ++k) {
+      const double t = k * 0.029;
+      auto now = Targets(**c, t), later = Targets(**c, t + period / 2), eq46 = Targets(**e, t);
+      for (const std::string joint : {"shoulder_pitch", "hip_roll", "hip_pitch", "knee",
+                                       "ankle_pitch", "ankle_roll"}) {
+        EXPECT_NEAR(now[ServoIndex("r_" + joint)], later[ServoIndex("l_" + joint)], 1e-9)
+            << "N=" << n << " " << joint << " t=" << t;
+        EXPECT_EQ(now[ServoIndex("l_" + joint)], eq46[ServoIndex("l_" + joint)]);
+      }
+    }
+  }
+  // It says how a symmetric pair's right servo moves, so without pairs it is refused.
+  auto bad = LoadSetup({"", {"controller.sine.symmetric=false", "controller.sine.half_period_mirror=true"}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("controller.sine.half_period_mirror: expected false unless"),
+            std::string::npos)
+      << bad.error().message;
+}
+
 TEST(SineController, WaistHasItsOwnFunction) {
   simloid::Setup s = SineSetup(1, true);
   std::vector<double> genome(31, 0.0);

@@ -14,10 +14,11 @@ constexpr double kPi = std::numbers::pi;
 
 class SineController : public Controller {
  public:
-  SineController(std::vector<JointFunction> functions, int harmonics, double frequency_hz,
-                 std::span<const double> coefficients, size_t num_servos)
+  SineController(std::vector<JointFunction> functions, int harmonics, bool half_period_mirror,
+                 double frequency_hz, std::span<const double> coefficients, size_t num_servos)
       : functions_(std::move(functions)),
         harmonics_(harmonics),
+        half_period_mirror_(half_period_mirror),
         frequency_hz_(frequency_hz),
         coefficients_(coefficients.begin(), coefficients.end()),
         num_servos_(num_servos) {}
@@ -29,26 +30,32 @@ class SineController : public Controller {
     std::fill(targets.begin(), targets.end(), 0.0);
     for (size_t f = 0; f < functions_.size(); ++f) {
       const double* c = &coefficients_[f * stride];
-      targets[functions_[f].primary] = Series(c, tp, 0.0);
-      if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Series(c, tp, kPi);
+      targets[functions_[f].primary] = Series(c, tp, false);
+      if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Series(c, tp, true);
     }
   }
 
  private:
   // Terms with a zero amplitude are skipped, not added as 0 * sin(...): a lifted genome's new
   // terms then change no bit of the result (adding +0.0 would turn a -0.0 into +0.0).
-  double Series(const double* c, double tp, double phase_offset) const {
+  // The mirror's phase offset is pi for every harmonic (eq. 4.6), or n * pi reduced to pi for
+  // odd n and nothing for even n (half a period later), so even harmonics keep their bits.
+  double Series(const double* c, double tp, bool mirror) const {
     double value = c[0];
     for (int n = 1; n <= harmonics_; ++n) {
       const double amplitude = c[2 * n - 1];
       if (amplitude == 0.0) continue;
-      value += amplitude * std::sin(n * tp + (c[2 * n] + phase_offset));
+      if (mirror && (!half_period_mirror_ || n % 2 == 1))
+        value += amplitude * std::sin(n * tp + (c[2 * n] + kPi));
+      else
+        value += amplitude * std::sin(n * tp + c[2 * n]);
     }
     return value;
   }
 
   std::vector<JointFunction> functions_;
   int harmonics_;
+  bool half_period_mirror_;
   double frequency_hz_;
   std::vector<double> coefficients_;  // per function: a0, a1, b1, ..., aN, bN
   size_t num_servos_;
@@ -99,7 +106,8 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
   }
   return std::unique_ptr<Controller>(new SineController(
       GroupServos(servo_names, params.symmetric()), static_cast<int>(params.harmonics()),
-      SineFrequencyHz(params, genome[0]), genome.subspan(1), servo_names.size()));
+      params.symmetric() && params.half_period_mirror(), SineFrequencyHz(params, genome[0]),
+      genome.subspan(1), servo_names.size()));
 }
 
 Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t from_harmonics,
