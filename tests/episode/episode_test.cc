@@ -322,7 +322,11 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
     const char* genome;
     double fitness;
   };
-  for (const Shipped& g : {Shipped{"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648}}) {
+  const Shipped shipped[] = {
+      {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
+      {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},
+  };
+  for (const Shipped& g : shipped) {
     simloid::Setup setup = Load(g.setup);
     auto genome = ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
     ASSERT_TRUE(genome.ok()) << genome.error().message;
