@@ -321,13 +321,16 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
     const char* setup;
     const char* genome;
     double fitness;
+    std::vector<std::string> overrides = {};
   };
   const Shipped shipped[] = {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
       {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},
+      {"a1-sine-n2.pbtxt", "forward-sine-n2-suite.genome", 1.4899243721906827,
+       {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
   };
   for (const Shipped& g : shipped) {
-    simloid::Setup setup = Load(g.setup);
+    simloid::Setup setup = Load(g.setup, g.overrides);
     auto genome = ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
     ASSERT_TRUE(genome.ok()) << genome.error().message;
     auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
