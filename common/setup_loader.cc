@@ -1,7 +1,6 @@
 #include "common/setup_loader.h"
 
 #include <algorithm>
-#include <span>
 #include <charconv>
 #include <cinttypes>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <span>
 #include <sstream>
 
 #include <google/protobuf/descriptor.h>

@@ -40,5 +40,16 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
   EXPECT_EQ(*s.seconds_to_limit, 0);
 }
 
+// The text table's "best" is the run's best so far, not the last generation's (which CMA-ES
+// lets fall): 0.318 must show, 0.196 must not.
+TEST(RunStatus, TextTableShowsTheBestSoFar) {
+  RunStatus s = RunStatusFromRecord(Running("population: 50 selection: 15", 3, 100, 1));
+  s.best_fitness = 0.196;
+  s.best_so_far = 0.318;
+  const std::string text = FormatStatus(StatusDocument({s}, {}, "test"));
+  EXPECT_NE(text.find("0.318"), std::string::npos) << text;
+  EXPECT_EQ(text.find("0.196"), std::string::npos) << text;
+}
+
 }  // namespace
 }  // namespace simloid::master
