@@ -141,6 +141,7 @@ int Control(const Options& o, wire::ControlRequest::Command command) {
                 " (only a running evo-master changes runs: start it on the file first)");
   }
   if (!reply->ok()) return Fail(reply->error(), 2);
+  if (!reply->summary().empty()) std::cout << reply->summary() << '\n';
   return 0;
 }
 

@@ -951,11 +951,15 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
     }
     case wire::ControlRequest::SET: {
       LiveRun* run = FindRun(req.run());
-      Status s = run ? ChangeParameters(*run, {req.assignments().begin(), req.assignments().end()})
-                     : Status(MakeError("no unfinished run named or numbered '" + req.run() + "'"));
-      if (!s.ok()) {
+      auto changed =
+          run ? ChangeParameters(*run, {req.assignments().begin(), req.assignments().end()})
+              : Result<std::string>(
+                    MakeError("no unfinished run named or numbered '" + req.run() + "'"));
+      if (changed.ok()) {
+        r->set_summary(*changed);
+      } else {
         r->set_ok(false);
-        r->set_error(s.error().message);
+        r->set_error(changed.error().message);
       }
       break;
     }
@@ -984,6 +988,9 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
       if (Status s = CommitBatch(); !s.ok()) {
         r->set_ok(false);
         r->set_error(s.error().message);
+      } else {
+        r->set_summary("run " + std::to_string(run->record.id) + " '" + run->record.name +
+                       "': " + store::StateName(state));
       }
       if (state == store::RunState::kRunning) Dispatch();
       break;
@@ -995,7 +1002,7 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
   Send(peer, reply);
 }
 
-Status Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments) {
+Result<std::string> Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments) {
   auto changed = evo::ChangeDuringRun(run.setup, assignments);
   if (!changed.ok()) return changed.error();
   // The optimizer goes on from its stored state under the changed parameters.
@@ -1015,9 +1022,9 @@ Status Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& as
   Write(store_->UpdateRunSetup(run.record.id, run.record.setup_text, run.record.setup_hash));
   Write(store_->AddEvent(run.record.id, "parameter_change", detail));
   // Durable before the reply says so, and before the next generation is bred with it.
-  if (Status s = CommitBatch(); !s.ok()) return s;
+  if (Status s = CommitBatch(); !s.ok()) return s.error();
   spdlog::info("run {} '{}': parameters changed {}", run.record.id, run.record.name, detail);
-  return Status::Ok();
+  return "run " + std::to_string(run.record.id) + " '" + run.record.name + "': " + detail;
 }
 
 Master::LiveRun* Master::FindRun(const std::string& key) {

@@ -200,7 +200,8 @@ class Master {
   Status StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next);
   Status SetRunState(LiveRun& run, store::RunState state, const std::string& reason);
   // `evo-ctl set`: evolution parameters of an unfinished run, from its next generation on.
-  Status ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments);
+  // The returned line says from which generation on what now holds (evo-ctl prints it).
+  Result<std::string> ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments);
   LiveRun* FindRun(const std::string& name_or_number);
   Status TouchWorker(const Peer& peer, bool attached);
 

@@ -102,6 +102,13 @@ TEST(SineController, LiftRejectsWrongSizesAndFewerHarmonics) {
   auto genome = RandomGenome(31, 1);
   EXPECT_FALSE(LiftGenome(SineSetup(2, true), 2, genome, BioloidServos()).ok());  // 31 != 51
   EXPECT_FALSE(LiftGenome(SineSetup(1, true), 2, RandomGenome(51, 1), BioloidServos()).ok());
+  // An N2 file lifted with from_harmonics left at 1: the message says what the file holds.
+  auto unlifted = LiftGenome(SineSetup(2, true), 1, RandomGenome(51, 1), BioloidServos());
+  ASSERT_FALSE(unlifted.ok());
+  EXPECT_NE(unlifted.error().message.find(
+                "expected 31 genes, got 51 (51 genes are 2 harmonics: set from_harmonics: 2)"),
+            std::string::npos)
+      << unlifted.error().message;
   // Other controllers: identity when the size fits, else an error.
   simloid::Setup neural = DefaultSetup();
   neural.mutable_controller()->set_type("neural_oscillator");

@@ -499,6 +499,7 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   WaitForEvaluations(14);  // generation 0 (12) is complete, so there is a best to read
   auto pause = RunCommand({kCtl, "--db", db_, "pause", "rastrigin-it"}, (dir_ / "pause").string());
   ASSERT_EQ(pause.code, 0) << pause.err;
+  EXPECT_EQ(pause.out, "run 1 'rastrigin-it': paused\n");
   std::this_thread::sleep_for(300ms);  // in-flight items drain
   const uint64_t paused_at = Evaluations();
   std::this_thread::sleep_for(500ms);
@@ -563,6 +564,10 @@ TEST_F(EvolutionIT, ParametersChangeDuringARunAndSurviveARestart) {
                          "evolution.max_generations=3", "evolution.gene_mutation_sigma=0.1"},
                         (dir_ / "set").string());
   ASSERT_EQ(set.code, 0) << set.err;
+  // A change is confirmed, with the generation it holds from (never silent).
+  EXPECT_NE(set.out.find("run 1 'rastrigin-it': from generation "), std::string::npos) << set.out;
+  EXPECT_NE(set.out.find(": evolution.max_generations=3 evolution.gene_mutation_sigma=0.1\n"),
+            std::string::npos) << set.out;
   EXPECT_NE(setup_text().find("max_generations: 3\n"), std::string::npos) << setup_text();
   EXPECT_NE(setup_text().find("gene_mutation_sigma: 0.1\n"), std::string::npos);
 

@@ -121,12 +121,21 @@ Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t fr
   SineParams from = params;
   from.set_harmonics(from_harmonics);
   const size_t expected = DescribeSineGenome(from, servo_names).size();
-  if (genome.size() != expected) {
-    return MakeError("lifting a sine genome of " + std::to_string(from_harmonics) +
-                     " harmonics: expected " + std::to_string(expected) + " genes, got " +
-                     std::to_string(genome.size()));
-  }
   const size_t functions = GroupServos(servo_names, params.symmetric()).size();
+  if (genome.size() != expected) {
+    std::string message = "lifting a sine genome of " + std::to_string(from_harmonics) +
+                          " harmonics: expected " + std::to_string(expected) + " genes, got " +
+                          std::to_string(genome.size());
+    // The usual cause is from_harmonics left at its default of 1 for an N2 or N3 file.
+    const size_t stride = functions == 0 ? 0 : (genome.size() - 1) / functions;
+    if (!genome.empty() && functions > 0 && (genome.size() - 1) % functions == 0 &&
+        stride % 2 == 1 && (stride - 1) / 2 <= to_harmonics) {
+      message += " (" + std::to_string(genome.size()) + " genes are " +
+                 std::to_string((stride - 1) / 2) + " harmonics: set from_harmonics: " +
+                 std::to_string((stride - 1) / 2) + ")";
+    }
+    return MakeError(message);
+  }
   const size_t from_stride = 1 + 2 * from_harmonics, to_stride = 1 + 2 * to_harmonics;
   std::vector<double> lifted(1 + functions * to_stride, 0.0);
   lifted[0] = genome[0];
