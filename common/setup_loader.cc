@@ -709,12 +709,40 @@ Result<Setup> LoadSetup(const SetupSource& source) {
   ResolveRelative(setup.mutable_robot()->mutable_model(), setup_dir);
   ResolveRelative(setup.mutable_controller()->mutable_keyframe()->mutable_file(), setup_dir);
   ResolveRelative(setup.mutable_evolution()->mutable_init()->mutable_genome_file(), setup_dir);
+  if (!setup.randomization_suite().empty()) {
+    const std::string origin = source.path.empty() ? "--set randomization_suite" : source.path;
+    if (setup.randomization().ByteSizeLong() > 0) {
+      return MakeError(origin + ": randomization_suite \"" + setup.randomization_suite() +
+                       "\" and a randomization section: expected one of them (which ranges "
+                       "hold would be a guess)");
+    }
+    std::string suite_path = setup.randomization_suite();
+    ResolveRelative(&suite_path, setup_dir);
+    std::error_code ec;
+    if (!fs::exists(suite_path, ec)) {
+      return MakeError(origin + ": randomization_suite: no file \"" + suite_path +
+                       "\" (a relative path is read next to the setup file)");
+    }
+    auto suite = LoadSetup({suite_path, {}});
+    if (!suite) return MakeError(origin + ": randomization_suite: " + suite.error().message);
+    if (suite->randomization().ByteSizeLong() == 0) {
+      return MakeError(origin + ": randomization_suite: " + suite_path +
+                       ": expected a randomization section of its own");
+    }
+    *setup.mutable_randomization() = suite->randomization();
+    setup.clear_randomization_suite();
+  }
   return setup;
 }
 
 std::string SetupToText(const Setup& setup) {
   std::string out;
-  PrintMessage(setup, 0, out);
+  // The loader clears randomization_suite once it has copied the ranges in; an empty one is
+  // left out, so every setup keeps the text and hash it had before the field existed.
+  std::vector<const pb::FieldDescriptor*> skip;
+  if (setup.randomization_suite().empty())
+    skip.push_back(Setup::descriptor()->FindFieldByName("randomization_suite"));
+  PrintMessage(setup, 0, out, skip);
   return out;
 }
 

@@ -15,8 +15,8 @@ class SetupLoaderTest : public ::testing::Test {
  protected:
   std::string Write(const std::string& name, const std::string& text) {
     fs::path dir = fs::temp_directory_path() / ("simloid_setup_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
     fs::path p = dir / name;
+    fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
     return p.string();
   }
@@ -121,6 +121,48 @@ TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
   EXPECT_TRUE(LoadSetup({good, {}}).ok());
   auto suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/suites/standard.pbtxt", {}});
   EXPECT_TRUE(suite.ok()) << (suite.ok() ? "" : suite.error().message);
+}
+
+// randomization_suite: the suite's ranges are copied in, the path cleared, so the stored setup
+// needs no file; beside ranges of the setup's own, a missing file or a suite without ranges it
+// is refused, naming the setup.
+TEST_F(SetupLoaderTest, RandomizationSuiteIsCopiedInOrRefused) {
+  Write("suites/lab.pbtxt", "name: \"lab\"\nrandomization { floor_mu { min: 0.6 max: 1.0 } "
+                            "latency_steps { min: 0 max: 2 } }\n");
+  auto with_suite = Write("with_suite.pbtxt", "randomization_suite: \"suites/lab.pbtxt\"\n");
+  auto s = LoadSetup({with_suite, {}});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->randomization().floor_mu().min(), 0.6);
+  EXPECT_EQ(s->randomization().latency_steps().max(), 2);
+  EXPECT_TRUE(s->randomization_suite().empty());
+  EXPECT_EQ(SetupToText(*s).find("randomization_suite"), std::string::npos);
+  EXPECT_EQ(s->name(), "with_suite");  // only the ranges come from the suite
+
+  auto both = Write("both.pbtxt", "randomization_suite: \"suites/lab.pbtxt\"\n"
+                                  "randomization { floor_mu { min: 0.5 max: 0.9 } }\n");
+  s = LoadSetup({both, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(both + ": randomization_suite \"suites/lab.pbtxt\" and a "
+                                   "randomization section: expected one of them"),
+            std::string::npos) << s.error().message;
+  auto missing = Write("missing.pbtxt", "randomization_suite: \"no/such.pbtxt\"\n");
+  s = LoadSetup({missing, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(missing + ": randomization_suite: no file \"no/such.pbtxt\""),
+            std::string::npos) << s.error().message;
+  Write("suites/empty.pbtxt", "name: \"no ranges\"\n");
+  auto empty = Write("empty_suite.pbtxt", "randomization_suite: \"suites/empty.pbtxt\"\n");
+  s = LoadSetup({empty, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("expected a randomization section of its own"),
+            std::string::npos) << s.error().message;
+  // A bad range inside the suite names the suite's file and line.
+  Write("suites/bad.pbtxt", "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
+  auto bad = Write("bad_suite.pbtxt", "randomization_suite: \"suites/bad.pbtxt\"\n");
+  s = LoadSetup({bad, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("suites/bad.pbtxt:2:14"), std::string::npos)
+      << s.error().message;
 }
 
 TEST_F(SetupLoaderTest, CrossFieldRules) {
