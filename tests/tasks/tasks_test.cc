@@ -70,6 +70,32 @@ TEST(ForwardTask, AbortsOffTheLineByTheHipAndKeepsTheDistance) {
   EXPECT_NEAR(task->Fitness(off), 1.2, 1e-12);
 }
 
+// deviation_penalty_per_m: the largest distance of the hip from the line so far costs fitness,
+// not the distance now (a gait that swung out and back is not forgiven), for forward and
+// sideways alike.
+TEST(ForwardTask, DeviationPenaltyChargesTheLargestDistanceFromTheLine) {
+  simloid::Setup s = DefaultSetup();
+  s.mutable_task()->set_type("forward");
+  s.mutable_task()->set_deviation_penalty_per_m(2.0);
+  auto task = std::move(CreateTask(s)).value();
+  task->Begin(At(0, 0, 0));
+  EXPECT_FALSE(task->Check(At(1, 0.5, 0.15)));
+  TaskObservation back = At(2, 1.0, -0.05);
+  EXPECT_FALSE(task->Check(back));
+  EXPECT_NEAR(task->Fitness(back), 1.0 - 2.0 * 0.15, 1e-12);
+  s.mutable_task()->set_type("sideways");
+  auto sideways = std::move(CreateTask(s)).value();
+  sideways->Begin(At(0, 0, 0));  // right is -y; off the line is along x
+  TaskObservation o = At(3, -0.1, -0.6);
+  EXPECT_FALSE(sideways->Check(o));
+  EXPECT_NEAR(sideways->Fitness(o), 0.6 - 2.0 * 0.1, 1e-12);
+  // Without the penalty the same walk scores its distance alone.
+  auto plain = Make("forward");
+  plain->Begin(At(0, 0, 0));
+  EXPECT_FALSE(plain->Check(At(1, 0.5, 0.15)));
+  EXPECT_EQ(plain->Fitness(back), 1.0);
+}
+
 TEST(ForwardTask, AbortsOnAFall) {
   auto task = Make("forward");
   task->Begin(At(0, 0, 0, 0.25));

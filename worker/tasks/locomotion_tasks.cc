@@ -61,23 +61,29 @@ class LineTask : public FallingTask {
  public:
   LineTask(const TaskParams& params, bool right) : FallingTask(params), right_(right) {}
   double Fitness(const TaskObservation& now) const override {
-    return (Xy(now.feet_midpoint) - Xy(start_.feet_midpoint)).dot(direction_);
+    const double along = (Xy(now.feet_midpoint) - Xy(start_.feet_midpoint)).dot(direction_);
+    // Without a penalty the bits are the thesis's fitness, whatever max_off_ holds.
+    if (params_.deviation_penalty_per_m() == 0) return along;
+    return along - params_.deviation_penalty_per_m() * max_off_;
   }
 
  private:
   void OnBegin(const TaskObservation& start) override {
     direction_ = Horizontal(right_ ? start.right_axis : start.forward_axis);
+    max_off_ = 0;
   }
   std::optional<std::string> OnCheck(const TaskObservation& now) override {
     const Eigen::Vector2d d = Xy(now.hip) - Xy(start_.hip);
     // Perpendicular distance: the 2-D cross product with the unit direction.
     const double off = std::abs(d.x() * direction_.y() - d.y() * direction_.x());
+    max_off_ = std::max(max_off_, off);
     if (off > params_.max_deviation_m()) return std::string("off_line");
     return std::nullopt;
   }
 
   bool right_;
   Eigen::Vector2d direction_{1, 0};
+  double max_off_ = 0;  // metres, the largest perpendicular distance so far
 };
 
 class TurnTask : public FallingTask {
