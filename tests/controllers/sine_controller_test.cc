@@ -202,6 +202,28 @@ TEST(SineController, HalfPeriodMirrorShiftsEveryHarmonicByHalfAPeriod) {
       << bad.error().message;
 }
 
+// ramp_seconds: the walk starts from the offsets (a0) and grows by smoothstep; from the end of
+// the ramp on every bit is the unramped gait's, so the init phase blends into the mean pose.
+TEST(SineController, RampGrowsTheOscillationFromTheOffsets) {
+  simloid::Setup plain = SineSetup(2, true), ramped = SineSetup(2, true);
+  ramped.mutable_controller()->mutable_sine()->set_ramp_seconds(2.0);
+  auto genome = RandomGenome(DescribeGenome(ramped, BioloidServos())->size(), 7);
+  auto r = CreateController(ramped, BioloidServos(), genome);
+  auto p = CreateController(plain, BioloidServos(), genome);
+  ASSERT_TRUE(r.ok() && p.ok());
+  auto offsets = genome;  // the same genome with every amplitude 0: a0 alone
+  for (size_t f = 0; f * 5 + 1 < offsets.size(); ++f)
+    for (size_t k : {2u, 4u}) offsets[1 + f * 5 + k - 1] = 0.0;
+  auto still = CreateController(plain, BioloidServos(), offsets);
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(Targets(**r, 0.0), Targets(**still, 0.0));
+  // Halfway (smoothstep 0.5) the targets are halfway between the offsets and the gait.
+  const auto half = Targets(**r, 1.0), mean = Targets(**still, 1.0), full = Targets(**p, 1.0);
+  for (size_t i = 0; i < half.size(); ++i)
+    EXPECT_NEAR(half[i], mean[i] + 0.5 * (full[i] - mean[i]), 1e-12) << i;
+  for (double t : {2.0, 2.37, 9.5}) EXPECT_EQ(Targets(**r, t), Targets(**p, t)) << t;
+}
+
 TEST(SineController, WaistHasItsOwnFunction) {
   simloid::Setup s = SineSetup(1, true);
   std::vector<double> genome(31, 0.0);

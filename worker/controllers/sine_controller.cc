@@ -15,10 +15,12 @@ constexpr double kPi = std::numbers::pi;
 class SineController : public Controller {
  public:
   SineController(std::vector<JointFunction> functions, int harmonics, bool half_period_mirror,
-                 double frequency_hz, std::span<const double> coefficients, size_t num_servos)
+                 double ramp_seconds, double frequency_hz, std::span<const double> coefficients,
+                 size_t num_servos)
       : functions_(std::move(functions)),
         harmonics_(harmonics),
         half_period_mirror_(half_period_mirror),
+        ramp_seconds_(ramp_seconds),
         frequency_hz_(frequency_hz),
         coefficients_(coefficients.begin(), coefficients.end()),
         num_servos_(num_servos) {}
@@ -27,15 +29,27 @@ class SineController : public Controller {
     if (targets.size() != num_servos_) std::abort();  // broken REQUIRES of Controller::Compute
     const double tp = inputs.time * frequency_hz_ * 2 * kPi;
     const size_t stride = 1 + 2 * harmonics_;
+    double ramp = 1.0;
+    if (ramp_seconds_ > 0 && inputs.time < ramp_seconds_) {
+      const double x = std::max(0.0, inputs.time / ramp_seconds_);
+      ramp = x * x * (3 - 2 * x);  // smoothstep: no jerk where the ramp begins or ends
+    }
     std::fill(targets.begin(), targets.end(), 0.0);
     for (size_t f = 0; f < functions_.size(); ++f) {
       const double* c = &coefficients_[f * stride];
-      targets[functions_[f].primary] = Series(c, tp, false);
-      if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Series(c, tp, true);
+      targets[functions_[f].primary] = Ramped(c, tp, false, ramp);
+      if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Ramped(c, tp, true, ramp);
     }
   }
 
  private:
+  // At full amplitude the series is summed as it always was, so gaits without a ramp (and any
+  // gait once its ramp is over) keep their bits.
+  double Ramped(const double* c, double tp, bool mirror, double ramp) const {
+    if (ramp == 1.0) return Series(c, tp, mirror);
+    return c[0] + ramp * (Series(c, tp, mirror) - c[0]);
+  }
+
   // Terms with a zero amplitude are skipped, not added as 0 * sin(...): a lifted genome's new
   // terms then change no bit of the result (adding +0.0 would turn a -0.0 into +0.0).
   // The mirror's phase offset is pi for every harmonic (eq. 4.6), or n * pi reduced to pi for
@@ -56,6 +70,7 @@ class SineController : public Controller {
   std::vector<JointFunction> functions_;
   int harmonics_;
   bool half_period_mirror_;
+  double ramp_seconds_;
   double frequency_hz_;
   std::vector<double> coefficients_;  // per function: a0, a1, b1, ..., aN, bN
   size_t num_servos_;
@@ -106,7 +121,8 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
   }
   return std::unique_ptr<Controller>(new SineController(
       GroupServos(servo_names, params.symmetric()), static_cast<int>(params.harmonics()),
-      params.symmetric() && params.half_period_mirror(), SineFrequencyHz(params, genome[0]),
+      params.symmetric() && params.half_period_mirror(), params.ramp_seconds(),
+      SineFrequencyHz(params, genome[0]),
       genome.subspan(1), servo_names.size()));
 }
 
