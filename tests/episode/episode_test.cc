@@ -326,6 +326,7 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
   const Shipped shipped[] = {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
       {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},
+      {"cma-turn-sine.pbtxt", "turn-sine.genome", 1899.9153999001583},
       {"a1-sine-n2.pbtxt", "forward-sine-n2-suite.genome", 1.4899243721906827,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
   };
