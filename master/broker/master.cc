@@ -1006,7 +1006,8 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
   Send(peer, reply);
 }
 
-Result<std::string> Master::ChangeParameters(LiveRun& run, const std::vector<std::string>& assignments) {
+Result<std::string> Master::ChangeParameters(LiveRun& run,
+                                             const std::vector<std::string>& assignments) {
   auto changed = evo::ChangeDuringRun(run.setup, assignments);
   if (!changed.ok()) return changed.error();
   // The optimizer goes on from its stored state under the changed parameters.
