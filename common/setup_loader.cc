@@ -680,7 +680,17 @@ Result<Setup> ParseSetupText(const std::string& text, const std::string& origin)
   return setup;
 }
 
-Result<Setup> LoadSetup(const SetupSource& source) {
+namespace {
+Result<Setup> LoadSetupFile(const SetupSource& source, bool read_suite);
+}  // namespace
+
+Result<Setup> LoadSetup(const SetupSource& source) { return LoadSetupFile(source, true); }
+
+namespace {
+
+// read_suite false: a suite file itself, whose own randomization_suite would be a chain (or a
+// loop back to itself) and is refused below instead of followed.
+Result<Setup> LoadSetupFile(const SetupSource& source, bool read_suite) {
   Setup setup = DefaultSetup();
   Locations where;
   fs::path setup_dir = fs::current_path();
@@ -709,6 +719,11 @@ Result<Setup> LoadSetup(const SetupSource& source) {
   ResolveRelative(setup.mutable_robot()->mutable_model(), setup_dir);
   ResolveRelative(setup.mutable_controller()->mutable_keyframe()->mutable_file(), setup_dir);
   ResolveRelative(setup.mutable_evolution()->mutable_init()->mutable_genome_file(), setup_dir);
+  if (!setup.randomization_suite().empty() && !read_suite) {
+    return MakeError((source.path.empty() ? std::string("(defaults)") : source.path) +
+                     ": randomization_suite in a suite file: expected the ranges themselves (a "
+                     "suite names no further suite)");
+  }
   if (!setup.randomization_suite().empty()) {
     const std::string origin = source.path.empty() ? "--set randomization_suite" : source.path;
     if (setup.randomization().ByteSizeLong() > 0) {
@@ -723,7 +738,7 @@ Result<Setup> LoadSetup(const SetupSource& source) {
       return MakeError(origin + ": randomization_suite: no file \"" + suite_path +
                        "\" (a relative path is read next to the setup file)");
     }
-    auto suite = LoadSetup({suite_path, {}});
+    auto suite = LoadSetupFile({suite_path, {}}, false);
     if (!suite) return MakeError(origin + ": randomization_suite: " + suite.error().message);
     if (suite->randomization().ByteSizeLong() == 0) {
       return MakeError(origin + ": randomization_suite: " + suite_path +
@@ -734,6 +749,8 @@ Result<Setup> LoadSetup(const SetupSource& source) {
   }
   return setup;
 }
+
+}  // namespace
 
 std::string SetupToText(const Setup& setup) {
   std::string out;

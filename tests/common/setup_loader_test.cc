@@ -156,6 +156,13 @@ TEST_F(SetupLoaderTest, RandomizationSuiteIsCopiedInOrRefused) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("expected a randomization section of its own"),
             std::string::npos) << s.error().message;
+  // A suite that names a suite (here itself) is refused, not followed round the loop.
+  auto loop = Write("suites/loop.pbtxt", "randomization_suite: \"loop.pbtxt\"\n");
+  s = LoadSetup({loop, {}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find(loop + ": randomization_suite: " + loop +
+                                   ": randomization_suite in a suite file"),
+            std::string::npos) << s.error().message;
   // A bad range inside the suite names the suite's file and line.
   Write("suites/bad.pbtxt", "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
   auto bad = Write("bad_suite.pbtxt", "randomization_suite: \"suites/bad.pbtxt\"\n");
