@@ -289,10 +289,6 @@ Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
 
 Result<int64_t> Master::AddRun(const Setup& given) {
   if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
-  // LoadSetup copies a suite's ranges in; a run that kept only the path would meet none.
-  if (!given.randomization_suite().empty())
-    return MakeError("setup: randomization_suite \"" + given.randomization_suite() +
-                     "\" was not read (expected a setup from LoadSetup)");
   // Every file the setup names is read now, once, and named by its hash from here on: the
   // run's setup text and hash cover the contents, and no worker reads a path of its own.
   Setup setup = given;
