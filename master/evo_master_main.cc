@@ -34,7 +34,8 @@ void OnSignal(int) {
 int main(int argc, char** argv) {
   CLI::App app{
       "evo-master: evolution runs in one SQLite file, served to evo-workers over ZeroMQ.\n"
-      "With --setup it adds a new run; without, it resumes every unfinished run in --db."};
+      "With --setup it adds a new run (or resumes the unfinished run of that name and setup);\n"
+      "without, it resumes every unfinished run in --db."};
   app.set_version_flag("--version", std::string("evo-master ") + simloid::build::kBuildId);
   simloid::master::MasterOptions options;
   simloid::SetupCli setup_cli;
@@ -108,10 +109,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (setup) {
-    auto id = (*master)->AddRun(*setup);
-    if (!id.ok()) {
-      std::fprintf(stderr, "evo-master: cannot add the run: %s\n", id.error().message.c_str());
+    auto added = (*master)->AddOrResumeRun(*setup);
+    if (!added.ok()) {
+      std::fprintf(stderr, "evo-master: cannot add the run: %s\n", added.error().message.c_str());
       return 2;
+    }
+    if (added->resumed) {
+      spdlog::info("run {} '{}' from this setup is already in {}: resuming it, not adding another",
+                   added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
     }
   } else if ((*master)->AllDone()) {
     spdlog::info("no unfinished run in {}", options.db_path);

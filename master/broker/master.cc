@@ -287,6 +287,32 @@ Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
   return std::move(*lifted);
 }
 
+Result<Master::AddedRun> Master::AddOrResumeRun(const Setup& given) {
+  const std::string name = given.name().empty() ? "run" : given.name();
+  const LiveRun* same_name = nullptr;
+  for (const auto& [id, run] : runs_)
+    if (run.record.name == name) same_name = &run;
+  if (same_name == nullptr) {
+    auto id = AddRun(given);
+    if (!id.ok()) return id.error();
+    return AddedRun{*id, false};
+  }
+  // The hash AddRun would store: over the setup with its files named by their contents.
+  if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
+  Setup bundled = given;
+  if (auto files = BundleSetupFiles(bundled); !files.ok()) return files.error();
+  const store::RunRecord& r = same_name->record;
+  if (SetupHash(bundled) == r.setup_hash) return AddedRun{r.id, true};
+  return MakeError("run " + std::to_string(r.id) + " '" + name + "' in " + options_.db_path +
+                   " is unfinished (" + store::StateName(r.state) + ", generation " +
+                   std::to_string(r.generation) +
+                   ") and its setup differs from this one (changed since, or another file): "
+                   "resume it with `evo-master --db " + options_.db_path +
+                   "` (no --setup; `evo-ctl --db " + options_.db_path + " stop " +
+                   std::to_string(r.id) + "` beside it ends it for good), or add this setup "
+                   "as a run of another name (--set name=NEW)");
+}
+
 Result<int64_t> Master::AddRun(const Setup& given) {
   if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
   // Every file the setup names is read now, once, and named by its hash from here on: the

@@ -92,6 +92,15 @@ class Master {
 
   // Adds a run (generation 0 is created in the same transaction). Returns its number.
   Result<int64_t> AddRun(const Setup& setup);
+  // What `evo-master --setup S` does, so that running the same command again after a crash
+  // resumes instead of starting a second copy that competes for the workers: an unfinished run
+  // of S's name whose stored setup is S's (same hash) is resumed as it stands; one whose setup
+  // differs is an error that names it and the ways on; otherwise S is added.
+  struct AddedRun {
+    int64_t id = 0;
+    bool resumed = false;  // the run was already in the database
+  };
+  Result<AddedRun> AddOrResumeRun(const Setup& setup);
 
   // The endpoint a local client connects to (port 0 in --bind is resolved).
   const std::string& endpoint() const { return endpoint_; }

@@ -310,6 +310,51 @@ TEST_F(EvolutionIT, MasterKilledMidGenerationResumesFromItsFile) {
   ExpectSameAsReference(dir_, db_);
 }
 
+// `evo-master --db D --setup S` run again after a crash (a systemd restart, a resubmitted job)
+// resumes S's run instead of adding a second copy beside it that competes for the workers; a
+// changed setup under the same name is refused and leaves the file as it was.
+TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
+  const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
+  auto master = StartMaster(bind, true);
+  std::vector<std::unique_ptr<Process>> workers;
+  for (const char* n : {"a", "b"}) workers.push_back(StartWorker(n, 40));
+  WaitForEvaluations(kExpectedEvaluations / 3);
+  master->Signal(SIGKILL);
+  ASSERT_TRUE(master->Wait(5s).has_value());
+  const uint64_t before = Evaluations();
+
+  std::string changed = kSetup;
+  changed.replace(changed.find("seed: 20061"), 11, "seed: 20062");
+  Process refused({kMaster, "--db", db_, "--bind", bind, "--setup",
+                   WriteSetup(dir_, changed), "--exit-when-done"},
+                  (dir_ / "refused").string());
+  EXPECT_EQ(refused.Wait(30s), std::optional<int>(2)) << refused.Stderr();
+  EXPECT_NE(refused.Stderr().find("run 1 'rastrigin-it'"), std::string::npos) << refused.Stderr();
+  EXPECT_NE(refused.Stderr().find("setup differs"), std::string::npos) << refused.Stderr();
+  EXPECT_NE(refused.Stderr().find("--set name=NEW"), std::string::npos) << refused.Stderr();
+  {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    auto runs = (*store)->Runs();
+    ASSERT_TRUE(runs.ok());
+    EXPECT_EQ(runs->size(), 1u);
+    EXPECT_EQ(Evaluations(), before);
+  }
+
+  auto again = StartMaster(bind, true);
+  auto code = again->Wait(60s);
+  ASSERT_TRUE(code.has_value()) << "restarted master did not finish";
+  EXPECT_EQ(*code, 0) << again->Stderr();
+  EXPECT_NE(again->Stderr().find("resuming it, not adding another"), std::string::npos)
+      << again->Stderr();
+  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  auto runs = (*store)->Runs();
+  ASSERT_TRUE(runs.ok());
+  EXPECT_EQ(runs->size(), 1u);
+  ExpectSameAsReference(dir_, db_);
+}
+
 // A run added before setups carried their files (schema < 5) names the robot by path. It still
 // resumes: the master reads the file once, names it by hash from then on, and the run ends with
 // the bits of an undisturbed run (the seeds do not depend on the setup's hash).
