@@ -15,3 +15,7 @@ add_test(NAME cli.evo-worker.dump_setup
   COMMAND evo-worker eval --setup ${CMAKE_SOURCE_DIR}/deploy/setups/stand.pbtxt
           --set seed=77 --dump-setup)
 set_tests_properties(cli.evo-worker.dump_setup PROPERTIES PASS_REGULAR_EXPRESSION "seed: 77")
+# scripts/bench-gaits at a toy budget: rows for both algorithms, robust setups stored whole.
+add_test(NAME cli.bench_gaits_smoke
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_gaits_smoke.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(cli.bench_gaits_smoke PROPERTIES TIMEOUT 600)

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# scripts/bench-gaits end to end at a toy budget, both algorithms with --robust: the table has a
+# number for every (algorithm, budget) and the robust runs' stored setups hold the standard
+# suite's ranges and K (the path the README's robust-fitness table is measured on).
+#   bench_gaits_smoke.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src="$1" build="$2"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "bench_gaits_smoke: $*" >&2; cat "$tmp/table" >&2 || true; exit 1; }
+
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 \
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 50 100 >"$tmp/table"
+
+for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.01/robust2 100"; do
+  algo="${row% *}" budget="${row#* }"
+  median=$(awk -v a="$algo" -v b="$budget" '$1 == "a1-sine-n2" && $2 == a && $3 == b {print $4}' "$tmp/table")
+  [ -n "$median" ] || fail "no row for $algo at $budget evaluations"
+  [[ "$median" =~ ^-?[0-9]+\.[0-9]+$ ]] || fail "$algo at $budget: median '$median' is not a number"
+done
+for algo in GA CMA_ES; do
+  db="$tmp/runs/a1-sine-n2-$algo-1.db"
+  [ -f "$db" ] || fail "$db missing"
+  "$build/bin/evo-ctl" --db "$db" export-setup bench --out "$tmp/export-$algo" >/dev/null
+  setup="$tmp/export-$algo/setup.pbtxt"
+  awk '/^randomization \{/ { r = 1 } r && /supply_voltage_v \{/ { found = 1 } END { exit !found }' \
+    "$setup" || fail "$algo: stored setup has no randomization section with the suite's ranges"
+  grep -q "^  episodes: 2$" "$setup" || fail "$algo: stored setup does not evaluate over 2 worlds"
+  grep -q "randomize_episodes: true" "$setup" || fail "$algo: stored setup keeps the same worlds"
+  if grep -q "randomization_suite" "$setup"; then fail "$algo: stored setup still names the suite file"; fi
+done
+echo "bench_gaits_smoke: ok"
