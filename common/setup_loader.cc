@@ -304,6 +304,16 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
                        "at most randomization." + f->name() + ".max (" + FormatNumber(range.max()) + ")",
                        FormatNumber(range.min())});
     }
+    if (s.randomization().has_sine_start_phase()) {
+      const Interval& phase = s.randomization().sine_start_phase();
+      if (s.controller().type() != "sine")
+        out.push_back({"randomization.sine_start_phase", "controller.type \"sine\" (it shifts "
+                       "the sine controller's pattern)", "controller.type \"" +
+                       s.controller().type() + "\""});
+      else if (!(phase.min() >= -1 && phase.max() <= 1))
+        out.push_back({"randomization.sine_start_phase", "a range within [-1, 1] cycles",
+                       "[" + FormatNumber(phase.min()) + ", " + FormatNumber(phase.max()) + "]"});
+    }
     for (double step : s.randomization().step_seconds())
       if (!(step >= 0.005 && step <= 0.02))
         out.push_back({"randomization.step_seconds", "steps in [0.005, 0.02] (§3.4.5)",

@@ -224,6 +224,33 @@ TEST(SineController, RampGrowsTheOscillationFromTheOffsets) {
   for (double t : {2.0, 2.37, 9.5}) EXPECT_EQ(Targets(**r, t), Targets(**p, t)) << t;
 }
 
+// start_phase: the whole pattern shifted in time, mirror included: at t the targets are the
+// unshifted pattern's at t + phase / frequency (equal up to rounding, since the phase is added
+// in cycles), and a phase of 1 is a whole cycle.
+TEST(SineController, StartPhaseShiftsThePatternInTime) {
+  simloid::Setup plain = SineSetup(2, true), shifted = SineSetup(2, true);
+  plain.mutable_controller()->mutable_sine()->set_half_period_mirror(true);
+  shifted.mutable_controller()->mutable_sine()->set_half_period_mirror(true);
+  shifted.mutable_controller()->mutable_sine()->set_start_phase(0.3);
+  auto genome = RandomGenome(DescribeGenome(shifted, BioloidServos())->size(), 11);
+  genome[0] = 0.4;  // frequency gene
+  auto s = CreateController(shifted, BioloidServos(), genome);
+  auto p = CreateController(plain, BioloidServos(), genome);
+  ASSERT_TRUE(s.ok() && p.ok());
+  const double f = SineFrequencyHz(plain.controller().sine(), genome[0]);
+  for (double t : {0.0, 0.13, 1.7}) {
+    const auto a = Targets(**s, t), b = Targets(**p, t + 0.3 / f);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << t << " " << i;
+    EXPECT_NE(a, Targets(**p, t)) << t;
+  }
+  shifted.mutable_controller()->mutable_sine()->set_start_phase(1.0);
+  auto whole = CreateController(shifted, BioloidServos(), genome);
+  ASSERT_TRUE(whole.ok());
+  const auto a = Targets(**whole, 0.5), b = Targets(**p, 0.5);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << i;
+}
+
 TEST(SineController, WaistHasItsOwnFunction) {
   simloid::Setup s = SineSetup(1, true);
   std::vector<double> genome(31, 0.0);

@@ -389,6 +389,57 @@ TEST(Randomization, DeterministicPerSeedAndVariesBetweenSeeds) {
   EXPECT_TRUE(none.variation.stall_scale.empty());
 }
 
+// randomization.sine_start_phase draws the sine controller's start per episode, from a stream of
+// its own: adding it moves no other draw, and an episode with a drawn start plays exactly the
+// fixed world's episode with that start_phase set by hand.
+TEST(Randomization, SineStartPhaseIsDrawnPerEpisodeWithoutMovingOtherDraws) {
+  simloid::Setup base = Randomized();
+  simloid::Setup with = base;
+  with.mutable_randomization()->mutable_sine_start_phase()->set_min(-0.05);
+  with.mutable_randomization()->mutable_sine_start_phase()->set_max(0.05);
+  const int servos = 19, links = 28;
+  sim::WorldDraw a = sim::DrawWorld(with, 101, servos, links);
+  sim::WorldDraw b = sim::DrawWorld(with, 102, servos, links);
+  sim::WorldDraw plain = sim::DrawWorld(base, 101, servos, links);
+  const double phase = a.setup.controller().sine().start_phase();
+  EXPECT_GE(phase, -0.05);
+  EXPECT_LE(phase, 0.05);
+  EXPECT_NE(phase, b.setup.controller().sine().start_phase());
+  EXPECT_EQ(plain.setup.controller().sine().start_phase(), 0.0);
+  EXPECT_EQ(a.variation.stall_scale, plain.variation.stall_scale);
+  EXPECT_EQ(a.setup.simulation().floor().mu(), plain.setup.simulation().floor().mu());
+  EXPECT_EQ(a.noise.latency_steps, plain.noise.latency_steps);
+
+  auto genome = BusyGenome(with);
+  simloid::Setup by_hand = base;
+  by_hand.mutable_controller()->mutable_sine()->set_start_phase(phase);
+  auto drawn = RunEpisode(with, genome, 101);
+  auto set = RunEpisode(by_hand, genome, 101);
+  auto unshifted = RunEpisode(base, genome, 101);
+  ASSERT_TRUE(drawn.ok() && set.ok() && unshifted.ok());
+  EXPECT_EQ(Bits(drawn->fitness), Bits(set->fitness));
+  EXPECT_NE(Bits(drawn->fitness), Bits(unshifted->fitness));
+}
+
+// It shifts the sine controller's pattern, so another controller, or a range beyond a cycle,
+// is refused by name.
+TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
+  auto neural = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a3-neural.pbtxt",
+                           {"randomization.sine_start_phase.min=0",
+                            "randomization.sine_start_phase.max=0.1"}});
+  ASSERT_FALSE(neural.ok());
+  EXPECT_NE(neural.error().message.find("randomization.sine_start_phase"), std::string::npos)
+      << neural.error().message;
+  EXPECT_NE(neural.error().message.find("controller.type \"sine\""), std::string::npos)
+      << neural.error().message;
+  auto wide = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt",
+                         {"randomization.sine_start_phase.min=0",
+                          "randomization.sine_start_phase.max=1.5"}});
+  ASSERT_FALSE(wide.ok());
+  EXPECT_NE(wide.error().message.find("within [-1, 1] cycles"), std::string::npos)
+      << wide.error().message;
+}
+
 // Common random numbers: with evaluation.episodes K, every individual of a generation meets
 // the same K worlds, and another generation (randomize_episodes) meets others.
 TEST(RobustFitness, IndividualsOfAGenerationMeetTheSameWorlds) {

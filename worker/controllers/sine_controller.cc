@@ -15,19 +15,22 @@ constexpr double kPi = std::numbers::pi;
 class SineController : public Controller {
  public:
   SineController(std::vector<JointFunction> functions, int harmonics, bool half_period_mirror,
-                 double ramp_seconds, double frequency_hz, std::span<const double> coefficients,
-                 size_t num_servos)
+                 double ramp_seconds, double start_phase, double frequency_hz,
+                 std::span<const double> coefficients, size_t num_servos)
       : functions_(std::move(functions)),
         harmonics_(harmonics),
         half_period_mirror_(half_period_mirror),
         ramp_seconds_(ramp_seconds),
+        start_phase_(start_phase),
         frequency_hz_(frequency_hz),
         coefficients_(coefficients.begin(), coefficients.end()),
         num_servos_(num_servos) {}
 
   void Compute(const ControllerInputs& inputs, std::span<double> targets) override {
     if (targets.size() != num_servos_) std::abort();  // broken REQUIRES of Controller::Compute
-    const double tp = inputs.time * frequency_hz_ * 2 * kPi;
+    // Unshifted, the phase is computed as it always was, so every stored gait keeps its bits.
+    const double tp = start_phase_ == 0 ? inputs.time * frequency_hz_ * 2 * kPi
+                                        : (inputs.time * frequency_hz_ + start_phase_) * 2 * kPi;
     const size_t stride = 1 + 2 * harmonics_;
     double ramp = 1.0;
     if (ramp_seconds_ > 0 && inputs.time < ramp_seconds_) {
@@ -71,6 +74,7 @@ class SineController : public Controller {
   int harmonics_;
   bool half_period_mirror_;
   double ramp_seconds_;
+  double start_phase_;  // cycles
   double frequency_hz_;
   std::vector<double> coefficients_;  // per function: a0, a1, b1, ..., aN, bN
   size_t num_servos_;
@@ -122,7 +126,7 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
   return std::unique_ptr<Controller>(new SineController(
       GroupServos(servo_names, params.symmetric()), static_cast<int>(params.harmonics()),
       params.symmetric() && params.half_period_mirror(), params.ramp_seconds(),
-      SineFrequencyHz(params, genome[0]),
+      params.start_phase(), SineFrequencyHz(params, genome[0]),
       genome.subspan(1), servo_names.size()));
 }
 

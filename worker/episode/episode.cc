@@ -64,8 +64,8 @@ Result<std::shared_ptr<const sim::RobotModel>> RobotModelForSetup(const Setup& s
 Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(const Setup& setup,
                                                              std::span<const double> genome,
                                                              uint64_t episode_seed) {
-  return Create(setup, episode_seed, [&](const sim::World& world) {
-    return CreateController(setup, world.servo_names(), genome);
+  return Create(setup, episode_seed, [&](const Setup& episode_setup, const sim::World& world) {
+    return CreateController(episode_setup, world.servo_names(), genome);
   });
 }
 
@@ -84,7 +84,7 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   if (!world) return world.error();
   r->noise_ = draw.noise;
   r->world_ = std::move(*world);
-  auto controller = make_controller(*r->world_);
+  auto controller = make_controller(draw.setup, *r->world_);
   if (!controller) return controller.error();
   r->controller_ = std::move(*controller);
   auto task = CreateTask(setup);

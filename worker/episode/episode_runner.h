@@ -31,9 +31,10 @@ class EpisodeRunner {
                                                        std::span<const double> genome,
                                                        uint64_t episode_seed);
   // The same episode with a controller of the caller's (evo-worker serve: one driven over a
-  // socket), built once the world exists so it can size itself to the robot.
-  using ControllerFactory =
-      std::function<Result<std::unique_ptr<Controller>>(const sim::World& world)>;
+  // socket), built once the world exists so it can size itself to the robot. `episode_setup` is
+  // the setup with this episode's world drawn (randomization can set controller fields).
+  using ControllerFactory = std::function<Result<std::unique_ptr<Controller>>(
+      const Setup& episode_setup, const sim::World& world)>;
   static Result<std::unique_ptr<EpisodeRunner>> Create(const Setup& setup, uint64_t episode_seed,
                                                        const ControllerFactory& make_controller);
 

@@ -176,7 +176,7 @@ Result<std::shared_ptr<const RobotInfo>> DescribeRobot(const Setup& setup) {
   }
   auto info = std::make_shared<RobotInfo>();
   std::vector<double> none;
-  auto runner = EpisodeRunner::Create(setup, 0, [&](const sim::World&) {
+  auto runner = EpisodeRunner::Create(setup, 0, [&](const Setup&, const sim::World&) {
     return Result<std::unique_ptr<Controller>>(std::make_unique<ExternalController>(&none, 0));
   });
   if (!runner) return runner.error();
@@ -384,7 +384,7 @@ struct RemoteSession::Impl {
     }
     targets.assign(num_servos(), 0.0);
     const double p = period;
-    auto r = EpisodeRunner::Create(*setup, seed, [&](const sim::World&) {
+    auto r = EpisodeRunner::Create(*setup, seed, [&](const Setup&, const sim::World&) {
       return Result<std::unique_ptr<Controller>>(std::make_unique<ExternalController>(&targets, p));
     });
     if (!r) {

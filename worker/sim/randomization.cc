@@ -94,6 +94,11 @@ WorldDraw DrawWorld(const Setup& setup, uint64_t episode_seed, int num_servos, i
     const double x = l.min() == l.max() ? l.min() : st.Uniform(l.min(), l.max() + 1);
     d.noise.latency_steps = std::max(0, static_cast<int>(std::floor(std::min(x, l.max()))));
   }
+  if (r.has_sine_start_phase()) {
+    Rng st = StreamFor(episode_seed, Randomization::kSineStartPhaseFieldNumber);
+    s.mutable_controller()->mutable_sine()->set_start_phase(
+        std::clamp(Draw(st, r.sine_start_phase()), -1.0, 1.0));
+  }
   Floor* floor = s.mutable_simulation()->mutable_floor();
   if (r.floor_types_size() > 0) {
     Rng st = StreamFor(episode_seed, Randomization::kFloorTypesFieldNumber);
