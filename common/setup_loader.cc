@@ -306,11 +306,7 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
     }
     if (s.randomization().has_sine_start_phase()) {
       const Interval& phase = s.randomization().sine_start_phase();
-      if (s.controller().type() != "sine")
-        out.push_back({"randomization.sine_start_phase", "controller.type \"sine\" (it shifts "
-                       "the sine controller's pattern)", "controller.type \"" +
-                       s.controller().type() + "\""});
-      else if (!(phase.min() >= -1 && phase.max() <= 1))
+      if (!(phase.min() >= -1 && phase.max() <= 1))
         out.push_back({"randomization.sine_start_phase", "a range within [-1, 1] cycles",
                        "[" + FormatNumber(phase.min()) + ", " + FormatNumber(phase.max()) + "]"});
     }
@@ -669,8 +665,22 @@ Status ApplyOverride(Setup& setup, const std::string& assignment) {
   return MakeError("--set " + assignment + ": empty field path");
 }
 
+namespace {
+// A range that only one controller reads. Checked on the setup as it will run, once a suite's
+// ranges are in: a suite file is read for its ranges alone and names no controller.
+Status ValidateRangesFitController(const Setup& setup, const std::string& origin) {
+  if (setup.randomization().has_sine_start_phase() && setup.controller().type() != "sine") {
+    return MakeError(origin + ": randomization.sine_start_phase: expected controller.type "
+                     "\"sine\" (it shifts the sine controller's pattern), got controller.type \"" +
+                     setup.controller().type() + "\"");
+  }
+  return Status::Ok();
+}
+}  // namespace
+
 Status ValidateSetup(const Setup& setup, const std::string& origin) {
-  return Validate(setup, origin, nullptr, {});
+  if (Status s = Validate(setup, origin, nullptr, {}); !s) return s;
+  return ValidateRangesFitController(setup, origin);
 }
 
 Result<Setup> ParseSetupText(const std::string& text, const std::string& origin) {
@@ -756,6 +766,10 @@ Result<Setup> LoadSetupFile(const SetupSource& source, bool read_suite) {
     }
     *setup.mutable_randomization() = suite->randomization();
     setup.clear_randomization_suite();
+  }
+  if (read_suite) {
+    Status fits = ValidateRangesFitController(setup, source.path.empty() ? "(defaults)" : source.path);
+    if (!fits) return fits.error();
   }
   return setup;
 }

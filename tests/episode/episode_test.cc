@@ -438,6 +438,18 @@ TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
   ASSERT_FALSE(wide.ok());
   EXPECT_NE(wide.error().message.find("within [-1, 1] cycles"), std::string::npos)
       << wide.error().message;
+  // A suite file names no controller of its own: its range is checked against the setup's.
+  const std::string suite = ::testing::TempDir() + "/start-phase-suite.pbtxt";
+  std::ofstream(suite) << "randomization { sine_start_phase { min: -0.05 max: 0.05 } }\n";
+  auto sine = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt",
+                         {"randomization_suite=" + suite}});
+  ASSERT_TRUE(sine.ok()) << sine.error().message;
+  EXPECT_EQ(sine->randomization().sine_start_phase().max(), 0.05);
+  auto neural_suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a3-neural.pbtxt",
+                                 {"randomization_suite=" + suite}});
+  ASSERT_FALSE(neural_suite.ok());
+  EXPECT_NE(neural_suite.error().message.find("randomization.sine_start_phase"), std::string::npos)
+      << neural_suite.error().message;
 }
 
 // Common random numbers: with evaluation.episodes K, every individual of a generation meets
