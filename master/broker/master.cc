@@ -297,12 +297,14 @@ Result<Master::AddedRun> Master::AddOrResumeRun(const Setup& given) {
     if (!id.ok()) return id.error();
     return AddedRun{*id, false};
   }
-  // The hash AddRun would store: over the setup with its files named by their contents.
+  // Compared as setups, with their files named by their contents as AddRun stores them: the
+  // stored run's text read by this build, so a field added since (printed at its default)
+  // does not tell the same setup from another.
   if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
   Setup bundled = given;
   if (auto files = BundleSetupFiles(bundled); !files.ok()) return files.error();
   const store::RunRecord& r = same_name->record;
-  if (SetupHash(bundled) == r.setup_hash) return AddedRun{r.id, true};
+  if (SetupHash(bundled) == SetupHash(same_name->setup)) return AddedRun{r.id, true};
   return MakeError("run " + std::to_string(r.id) + " '" + name + "' in " + options_.db_path +
                    " is unfinished (" + store::StateName(r.state) + ", generation " +
                    std::to_string(r.generation) +
