@@ -340,6 +340,17 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
     EXPECT_EQ(runs->size(), 1u);
     EXPECT_EQ(Evaluations(), before);
   }
+  // What a build from before controller.sine.start_phase stored: the text without the field,
+  // and that text's hash. The same setup read by this build is still the same setup.
+  auto older = RunCommand({"/usr/bin/sqlite3", db_,
+                           "UPDATE runs SET setup_text = replace(setup_text, "
+                           "char(10) || '    start_phase: 0', ''), "
+                           "setup_hash = '0123456789abcdef0123456789abcdef'; "
+                           "SELECT setup_text FROM runs;"},
+                          (dir_ / "sqlite").string());
+  ASSERT_EQ(older.code, 0) << older.err;
+  ASSERT_EQ(older.out.find("start_phase"), std::string::npos) << older.out;
+  ASSERT_NE(older.out.find("ramp_seconds: 0"), std::string::npos) << older.out;
 
   auto again = StartMaster(bind, true);
   auto code = again->Wait(60s);
