@@ -329,6 +329,8 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
       {"cma-turn-sine.pbtxt", "turn-sine.genome", 1899.9153999001583},
       {"a1-sine-n2.pbtxt", "forward-sine-n2-suite.genome", 1.4899243721906827,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
+      {"a1-sine-n2.pbtxt", "forward-sine-n2-suite-k12.genome", 1.4373107675121397,
+       {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
   };
   for (const Shipped& g : shipped) {
     simloid::Setup setup = Load(g.setup, g.overrides);
