@@ -94,8 +94,8 @@ class Master {
   Result<int64_t> AddRun(const Setup& setup);
   // What `evo-master --setup S` does, so that running the same command again after a crash
   // resumes instead of starting a second copy that competes for the workers: an unfinished run
-  // of S's name whose stored setup is S's (same hash) is resumed as it stands; one whose setup
-  // differs is an error that names it and the ways on; otherwise S is added.
+  // of S's name whose stored setup, as this build reads it, is S is resumed as it stands; one
+  // whose setup differs is an error that names it and the ways on; otherwise S is added.
   struct AddedRun {
     int64_t id = 0;
     bool resumed = false;  // the run was already in the database
