@@ -744,6 +744,8 @@ Result<Setup> LoadSetupFile(const SetupSource& source, bool read_suite) {
                      ": randomization_suite in a suite file: expected the ranges themselves (a "
                      "suite names no further suite)");
   }
+  // Where a randomization range came from, for the checks that need the whole setup.
+  std::string ranges_from = source.path.empty() ? "(defaults)" : source.path;
   if (!setup.randomization_suite().empty()) {
     const std::string origin = source.path.empty() ? "--set randomization_suite" : source.path;
     if (setup.randomization().ByteSizeLong() > 0) {
@@ -766,10 +768,10 @@ Result<Setup> LoadSetupFile(const SetupSource& source, bool read_suite) {
     }
     *setup.mutable_randomization() = suite->randomization();
     setup.clear_randomization_suite();
+    ranges_from = origin + ", ranges from randomization_suite " + suite_path;
   }
   if (read_suite) {
-    Status fits = ValidateRangesFitController(setup, source.path.empty() ? "(defaults)" : source.path);
-    if (!fits) return fits.error();
+    if (Status fits = ValidateRangesFitController(setup, ranges_from); !fits) return fits.error();
   }
   return setup;
 }

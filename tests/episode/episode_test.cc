@@ -423,35 +423,36 @@ TEST(Randomization, SineStartPhaseIsDrawnPerEpisodeWithoutMovingOtherDraws) {
   EXPECT_NE(Bits(drawn->fitness), Bits(unshifted->fitness));
 }
 
+// The error LoadSetup gives for a deploy setup with these overrides ("" when it loads).
+std::string LoadError(const std::string& setup, std::vector<std::string> overrides) {
+  auto s = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + setup, std::move(overrides)});
+  return s.ok() ? "" : s.error().message;
+}
+
 // It shifts the sine controller's pattern, so another controller, or a range beyond a cycle,
-// is refused by name.
+// is refused by name, also when the range comes from a suite file (which names no controller of
+// its own, so its range is checked against the setup's).
 TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
-  auto neural = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a3-neural.pbtxt",
-                           {"randomization.sine_start_phase.min=0",
-                            "randomization.sine_start_phase.max=0.1"}});
-  ASSERT_FALSE(neural.ok());
-  EXPECT_NE(neural.error().message.find("randomization.sine_start_phase"), std::string::npos)
-      << neural.error().message;
-  EXPECT_NE(neural.error().message.find("controller.type \"sine\""), std::string::npos)
-      << neural.error().message;
-  auto wide = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt",
-                         {"randomization.sine_start_phase.min=0",
-                          "randomization.sine_start_phase.max=1.5"}});
-  ASSERT_FALSE(wide.ok());
-  EXPECT_NE(wide.error().message.find("within [-1, 1] cycles"), std::string::npos)
-      << wide.error().message;
-  // A suite file names no controller of its own: its range is checked against the setup's.
+  const std::vector<std::string> range = {"randomization.sine_start_phase.min=0",
+                                          "randomization.sine_start_phase.max=0.1"};
+  std::string e = LoadError("a3-neural.pbtxt", range);
+  EXPECT_NE(e.find("randomization.sine_start_phase: expected controller.type \"sine\""),
+            std::string::npos) << e;
+  EXPECT_EQ(LoadError("a1-sine-n2.pbtxt", range), "");
+  e = LoadError("a1-sine-n2.pbtxt", {"randomization.sine_start_phase.min=0",
+                                     "randomization.sine_start_phase.max=1.5"});
+  EXPECT_NE(e.find("within [-1, 1] cycles"), std::string::npos) << e;
+
   const std::string suite = ::testing::TempDir() + "/start-phase-suite.pbtxt";
   std::ofstream(suite) << "randomization { sine_start_phase { min: -0.05 max: 0.05 } }\n";
   auto sine = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt",
                          {"randomization_suite=" + suite}});
   ASSERT_TRUE(sine.ok()) << sine.error().message;
   EXPECT_EQ(sine->randomization().sine_start_phase().max(), 0.05);
-  auto neural_suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a3-neural.pbtxt",
-                                 {"randomization_suite=" + suite}});
-  ASSERT_FALSE(neural_suite.ok());
-  EXPECT_NE(neural_suite.error().message.find("randomization.sine_start_phase"), std::string::npos)
-      << neural_suite.error().message;
+  e = LoadError("a3-neural.pbtxt", {"randomization_suite=" + suite});
+  EXPECT_NE(e.find("ranges from randomization_suite " + suite +
+                   ": randomization.sine_start_phase: expected controller.type"),
+            std::string::npos) << e;
 }
 
 // Common random numbers: with evaluation.episodes K, every individual of a generation meets

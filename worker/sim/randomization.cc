@@ -96,8 +96,8 @@ WorldDraw DrawWorld(const Setup& setup, uint64_t episode_seed, int num_servos, i
   }
   if (r.has_sine_start_phase()) {
     Rng st = StreamFor(episode_seed, Randomization::kSineStartPhaseFieldNumber);
-    s.mutable_controller()->mutable_sine()->set_start_phase(
-        std::clamp(Draw(st, r.sine_start_phase()), -1.0, 1.0));
+    // The loader keeps the range within [-1, 1], so a draw needs no clamp.
+    s.mutable_controller()->mutable_sine()->set_start_phase(Draw(st, r.sine_start_phase()));
   }
   Floor* floor = s.mutable_simulation()->mutable_floor();
   if (r.floor_types_size() > 0) {
