@@ -310,6 +310,9 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
         out.push_back({"randomization.sine_start_phase", "a range within [-1, 1] cycles",
                        "[" + FormatNumber(phase.min()) + ", " + FormatNumber(phase.max()) + "]"});
     }
+    if (s.randomization().has_gyro_noise_rad_s() && !(s.randomization().gyro_noise_rad_s().min() >= 0))
+      out.push_back({"randomization.gyro_noise_rad_s.min", "a standard deviation >= 0",
+                     FormatNumber(s.randomization().gyro_noise_rad_s().min())});
     for (double step : s.randomization().step_seconds())
       if (!(step >= 0.005 && step <= 0.02))
         out.push_back({"randomization.step_seconds", "steps in [0.005, 0.02] (§3.4.5)",

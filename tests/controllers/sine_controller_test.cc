@@ -251,6 +251,109 @@ TEST(SineController, StartPhaseShiftsThePatternInTime) {
   for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9) << i;
 }
 
+std::vector<double> TargetsAt(Controller& c, double t, double heading) {
+  std::vector<double> targets(BioloidServos().size(), 0.0);
+  ControllerInputs in;
+  in.time = t;
+  in.heading_rad = heading;
+  c.Compute(in, targets);
+  return targets;
+}
+
+simloid::Setup SteeredSetup(std::initializer_list<const char*> functions) {
+  simloid::Setup s = SineSetup(2, true);
+  s.mutable_controller()->mutable_sine()->set_half_period_mirror(true);
+  for (const char* f : functions) s.mutable_controller()->mutable_sine()->add_steer(f);
+  return s;
+}
+
+TEST(SineController, SteerGenesFollowThePatternsInSetupOrder) {
+  auto layout = DescribeGenome(SteeredSetup({"hip_pitch", "waist"}), BioloidServos());
+  ASSERT_TRUE(layout.ok());
+  ASSERT_EQ(layout->size(), 51u + 6u);
+  const std::vector<std::string> expected = {"steer.hip_pitch.c", "steer.hip_pitch.a",
+                                             "steer.hip_pitch.b", "steer.waist.c",
+                                             "steer.waist.a",     "steer.waist.b"};
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_EQ((*layout)[51 + i].name, expected[i]);
+}
+
+// The term on the left servo is e * (c + a sin(tp) + b cos(tp)); the right one gets its mirror
+// image half a period later, e * (-c + a sin(tp) + b cos(tp)), so the two turn the same way.
+TEST(SineController, SteeringAddsTheHeadingTermMirroredOnTheRight) {
+  simloid::Setup s = SteeredSetup({"hip_yaw"});
+  auto genome = RandomGenome(51 + 3, 5);
+  genome[0] = 0.4;
+  const double c = 0.3, a = -0.7, b = 1.1;
+  genome[51] = c, genome[52] = a, genome[53] = b;
+  auto steered = CreateController(s, BioloidServos(), genome);
+  ASSERT_TRUE(steered.ok()) << steered.error().message;
+  const double tp_per_s = SineFrequencyHz(s.controller().sine(), genome[0]) * 2 * kPi;
+  const int left = ServoIndex("l_hip_yaw"), right = ServoIndex("r_hip_yaw");
+  for (double t : {0.0, 0.37, 2.1}) {
+    const auto level = TargetsAt(**steered, t, 0.0);
+    const double e = 0.2;
+    const auto turned = TargetsAt(**steered, t, e);
+    const double tp = t * tp_per_s;
+    EXPECT_NEAR(turned[left] - level[left], e * (c + a * std::sin(tp) + b * std::cos(tp)), 1e-12);
+    EXPECT_NEAR(turned[right] - level[right], e * (-c + a * std::sin(tp) + b * std::cos(tp)), 1e-12);
+    for (size_t i = 0; i < level.size(); ++i) {
+      if (static_cast<int>(i) != left && static_cast<int>(i) != right) {
+        EXPECT_EQ(turned[i], level[i]) << i;
+      }
+    }
+    // Past 0.5 rad the correction holds.
+    EXPECT_EQ(TargetsAt(**steered, t, 2.0), TargetsAt(**steered, t, 0.5));
+    EXPECT_EQ(TargetsAt(**steered, t, -2.0), TargetsAt(**steered, t, -0.5));
+  }
+}
+
+// Steering genes at zero play the open-loop gait's bits whatever the heading, and lifting an
+// open-loop genome (no steer genes) into a steered setup appends exactly those zeros.
+TEST(SineController, ZeroSteeringAndLiftedOpenLoopGenomesKeepTheBits) {
+  simloid::Setup open_loop = SineSetup(2, true), steered = SteeredSetup({"hip_pitch", "hip_roll"});
+  open_loop.mutable_controller()->mutable_sine()->set_half_period_mirror(true);
+  const auto genome = RandomGenome(51, 9);
+  auto lifted = LiftGenome(steered, 2, genome, BioloidServos());
+  ASSERT_TRUE(lifted.ok()) << lifted.error().message;
+  std::vector<double> expected = genome;
+  expected.resize(57, 0.0);
+  EXPECT_EQ(*lifted, expected);
+  // A genome that already has its steer genes keeps them.
+  std::vector<double> full = RandomGenome(57, 10);
+  auto kept = LiftGenome(steered, 2, full, BioloidServos());
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(*kept, full);
+  auto o = CreateController(open_loop, BioloidServos(), genome);
+  auto z = CreateController(steered, BioloidServos(), *lifted);
+  ASSERT_TRUE(o.ok() && z.ok());
+  for (double t : {0.0, 0.5, 3.3}) {
+    const auto a = Targets(**o, t), b = TargetsAt(**z, t, 0.3);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i)
+      EXPECT_EQ(std::memcmp(&a[i], &b[i], sizeof(double)), 0) << t << " " << i;
+  }
+}
+
+TEST(SineController, SteerNamesThatAreNoFunctionAreRefusedByName) {
+  auto unknown = DescribeGenome(SteeredSetup({"l_hip_yaw"}), BioloidServos());
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find(
+                "controller.sine.steer: 'l_hip_yaw' is not a joint function of this symmetric "
+                "controller (expected one of: shoulder_pitch,"),
+            std::string::npos)
+      << unknown.error().message;
+  auto twice = CreateController(SteeredSetup({"knee", "knee"}), BioloidServos(),
+                                std::vector<double>(57, 0.0));
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("'knee' is named twice"), std::string::npos);
+  // Without symmetry every servo is its own function, and a side-prefixed name is one.
+  simloid::Setup single = SineSetup(1, false);
+  single.mutable_controller()->mutable_sine()->add_steer("l_hip_yaw");
+  auto layout = DescribeGenome(single, BioloidServos());
+  ASSERT_TRUE(layout.ok()) << layout.error().message;
+  EXPECT_EQ(layout->back().name, "steer.l_hip_yaw.b");
+}
+
 TEST(SineController, WaistHasItsOwnFunction) {
   simloid::Setup s = SineSetup(1, true);
   std::vector<double> genome(31, 0.0);

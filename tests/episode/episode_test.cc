@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <numbers>
 #include <fstream>
 #include <sstream>
 
@@ -17,6 +18,7 @@
 #include "common/seeds.h"
 #include "common/setup_loader.h"
 #include "worker/controllers/controller_registry.h"
+#include "worker/episode/episode_runner.h"
 #include "worker/sim/randomization.h"
 
 namespace simloid {
@@ -423,6 +425,89 @@ TEST(Randomization, SineStartPhaseIsDrawnPerEpisodeWithoutMovingOtherDraws) {
   EXPECT_NE(Bits(drawn->fitness), Bits(unshifted->fitness));
 }
 
+// The heading a steered controller reads (ControllerInputs::heading_rad) after every step of an
+// episode, and the pelvis's yaw as the world has it.
+struct HeadingTrace {
+  std::vector<double> heading, yaw;
+};
+HeadingTrace TraceHeading(const simloid::Setup& setup, std::span<const double> genome, uint64_t seed) {
+  HeadingTrace out;
+  auto runner = EpisodeRunner::Create(setup, genome, seed);
+  EXPECT_TRUE(runner.ok()) << (runner.ok() ? "" : runner.error().message);
+  if (!runner.ok()) return out;
+  auto yaw = [&] {
+    const Eigen::Matrix3d r = (*runner)->world().hip_rotation();
+    return std::atan2(r(1, 0), r(0, 0));
+  };
+  out.yaw.push_back(yaw());
+  while ((*runner)->Step()) {
+    out.heading.push_back((*runner)->controller_inputs().heading_rad);
+    out.yaw.push_back(yaw());
+  }
+  return out;
+}
+
+// The pelvis gyro, integrated from t = 0 (init phase included), follows the pelvis's turn; it
+// only feeds a steered controller, so its bias and noise move no bit of an open-loop episode.
+TEST(Gyro, HeadingIsThePelvisTurnSinceTheStartPlusTheDrawnBias) {
+  simloid::Setup fixed = Load("cma-turn-sine.pbtxt", {"task.episode_seconds=3"});
+  auto genome = ReadGenomeForSetup(fixed, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/turn-sine.genome");
+  ASSERT_TRUE(genome.ok()) << genome.error().message;
+  HeadingTrace exact = TraceHeading(fixed, *genome, 7);
+  ASSERT_GT(exact.heading.size(), 100u);
+  // The turn gait turns far, so unwrap the world yaw as the task does.
+  double turn = 0;
+  for (size_t i = 0; i < exact.heading.size(); ++i) {
+    turn += std::remainder(exact.yaw[i + 1] - exact.yaw[i], 2 * std::numbers::pi);
+    // A body-axis rate summed over 20 ms steps, not the world yaw's exact change: the robot
+    // rocks, so the two part by a little, never by the turn.
+    EXPECT_NEAR(exact.heading[i], turn, 0.03 + 0.05 * std::abs(turn)) << "step " << i;
+  }
+  EXPECT_GT(std::abs(turn), 0.5) << "the turn gait should turn the robot for this test to see";
+
+  simloid::Setup biased = fixed;
+  biased.mutable_randomization()->mutable_gyro_bias_rad_s()->set_min(0.01);
+  biased.mutable_randomization()->mutable_gyro_bias_rad_s()->set_max(0.01);
+  HeadingTrace drift = TraceHeading(biased, *genome, 7);
+  ASSERT_EQ(drift.heading.size(), exact.heading.size());
+  EXPECT_EQ(drift.yaw, exact.yaw);  // the physics did not notice
+  for (size_t i = 0; i < drift.heading.size(); ++i)
+    EXPECT_NEAR(drift.heading[i] - exact.heading[i], 0.01 * 0.02 * static_cast<double>(i + 1), 1e-12);
+
+  simloid::Setup noisy = fixed;
+  noisy.mutable_randomization()->mutable_gyro_noise_rad_s()->set_min(0.005);
+  noisy.mutable_randomization()->mutable_gyro_noise_rad_s()->set_max(0.005);
+  HeadingTrace a = TraceHeading(noisy, *genome, 7), b = TraceHeading(noisy, *genome, 7);
+  EXPECT_EQ(a.heading, b.heading);  // a function of the episode seed
+  EXPECT_EQ(a.yaw, exact.yaw);
+  EXPECT_NE(a.heading, exact.heading);
+  auto result = RunEpisode(noisy, *genome, 7);
+  auto plain = RunEpisode(fixed, *genome, 7);
+  ASSERT_TRUE(result.ok() && plain.ok());
+  EXPECT_EQ(Bits(result->fitness), Bits(plain->fitness));
+}
+
+TEST(Gyro, BiasAndNoiseAreDrawnPerEpisodeFromStreamsOfTheirOwn) {
+  simloid::Setup base = Randomized();
+  ASSERT_TRUE(base.randomization().has_gyro_bias_rad_s()) << "the standard suite covers the gyro";
+  const int servos = 19, links = 28;
+  sim::WorldDraw a = sim::DrawWorld(base, 101, servos, links);
+  sim::WorldDraw b = sim::DrawWorld(base, 102, servos, links);
+  EXPECT_NE(a.noise.gyro_bias_rad_s, b.noise.gyro_bias_rad_s);
+  EXPECT_NE(a.noise.gyro_sigma_rad_s, b.noise.gyro_sigma_rad_s);
+  EXPECT_LE(std::abs(a.noise.gyro_bias_rad_s), 0.0087);
+  simloid::Setup without = base;
+  without.mutable_randomization()->clear_gyro_bias_rad_s();
+  without.mutable_randomization()->clear_gyro_noise_rad_s();
+  sim::WorldDraw c = sim::DrawWorld(without, 101, servos, links);
+  EXPECT_EQ(c.noise.gyro_bias_rad_s, 0.0);
+  EXPECT_EQ(c.variation.stall_scale, a.variation.stall_scale);
+  EXPECT_EQ(c.noise.accelerometer_sigma, a.noise.accelerometer_sigma);
+  c.setup.clear_randomization();
+  a.setup.clear_randomization();
+  EXPECT_EQ(c.setup.SerializeAsString(), a.setup.SerializeAsString());
+}
+
 // The error LoadSetup gives for a deploy setup with these overrides ("" when it loads).
 std::string LoadError(const std::string& setup, std::vector<std::string> overrides) {
   auto s = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + setup, std::move(overrides)});
@@ -442,6 +527,10 @@ TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
   e = LoadError("a1-sine-n2.pbtxt", {"randomization.sine_start_phase.min=0",
                                      "randomization.sine_start_phase.max=1.5"});
   EXPECT_NE(e.find("within [-1, 1] cycles"), std::string::npos) << e;
+  e = LoadError("a1-sine-n2.pbtxt", {"randomization.gyro_noise_rad_s.min=-0.1",
+                                     "randomization.gyro_noise_rad_s.max=0.1"});
+  EXPECT_NE(e.find("randomization.gyro_noise_rad_s.min"), std::string::npos) << e;
+  EXPECT_NE(e.find("a standard deviation >= 0"), std::string::npos) << e;
 
   const std::string suite = ::testing::TempDir() + "/start-phase-suite.pbtxt";
   std::ofstream(suite) << "randomization { sine_start_phase { min: -0.05 max: 0.05 } }\n";

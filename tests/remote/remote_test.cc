@@ -186,8 +186,8 @@ TEST(RemoteTest, ResetWithASeedRepeatsBitForBitAndSeedsPickTheWorld) {
   Server server(setup);
   auto client = server.Connect();
   ASSERT_EQ(client->Ask("privileged on").substr(0, 2), "ok");
-  ASSERT_EQ(client->Ask("sensors pos,speed,load,acc,feet,angle,hip,heading"),
-            "ok sensors=pos,speed,load,acc,feet,angle,hip,heading");
+  ASSERT_EQ(client->Ask("sensors pos,speed,load,acc,feet,angle,hip,heading,gyro"),
+            "ok sensors=pos,speed,load,acc,feet,angle,hip,heading,gyro");
   auto names = ServoNames(setup);
   const auto genome = ShippedGait();
   auto first = DriveEpisode(*client, setup, names, genome, "reset 41", true);
@@ -196,6 +196,12 @@ TEST(RemoteTest, ResetWithASeedRepeatsBitForBitAndSeedsPickTheWorld) {
   ASSERT_TRUE(first.failure.empty() && again.failure.empty() && other.failure.empty());
   EXPECT_EQ(first.lines, again.lines);
   EXPECT_NE(first.lines, other.lines);
+  // The robot starts facing world x, so the gyro's integral follows the true yaw, apart by the
+  // world's drawn gyro bias and noise and by the pelvis's tilt on the rough floor.
+  auto last = Fields(first.final_line);
+  ASSERT_TRUE(last.count("gyro") && last.count("heading")) << first.final_line;
+  EXPECT_NEAR(Number(last["gyro"]), Number(last["heading"]), 0.1) << first.final_line;
+  EXPECT_GT(std::abs(Number(last["heading"])), 0.2) << "a turn for the comparison to see";
   auto eval = RunEpisode(setup, genome, 41);
   ASSERT_TRUE(eval.ok());
   EXPECT_EQ(Bits(Number(Fields(first.final_line)["fitness"])), Bits(eval->fitness));
@@ -307,7 +313,7 @@ TEST(RemoteTest, EveryBadInputGetsOneErrorLineAndTheSessionGoesOn) {
       {"period nan", "error period: expected period <seconds>"},
       {"period -0.02", "error period: expected period <seconds>"},
       {"sensors hip", "error sensors: hip is privileged (the real robot cannot measure it): send privileged on first"},
-      {"sensors pos,bogus", "error sensors: unknown sensor \"bogus\" (known: pos,speed,load,acc,feet,angle,hip,heading)"},
+      {"sensors pos,bogus", "error sensors: unknown sensor \"bogus\" (known: pos,speed,load,acc,feet,angle,hip,heading,gyro)"},
       {"privileged maybe", "error privileged: expected privileged on|off"},
       {"done now", "error done: takes no arguments"},
       {"fitness please", "error fitness: takes no arguments"},

@@ -23,6 +23,10 @@ struct ControllerInputs {
   std::span<const double> accelerometers;
   bool left_foot_contact = false;
   bool right_foot_contact = false;
+  // The pelvis's turn since t = 0 of the episode (before the init phase), counterclockwise
+  // positive, in radians: a yaw-rate gyro's readings (with a randomized world's bias and noise)
+  // summed over the physics steps, as a robot's firmware would integrate them from standing.
+  double heading_rad = 0;
 };
 
 class Controller {

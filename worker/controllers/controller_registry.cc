@@ -74,6 +74,11 @@ std::vector<std::string> ControllerNames() {
 Result<std::vector<Gene>> DescribeGenome(const Setup& setup, Names servo_names) {
   auto r = Find(setup.controller().type());
   if (!r.ok()) return r.error();
+  // A steered function that does not exist would otherwise surface only when a worker builds
+  // the controller; the master asks for the layout when it adds the run.
+  if (setup.controller().type() == "sine")
+    if (Status st = CheckSineSteer(setup.controller().sine(), servo_names); !st.ok())
+      return st.error();
   return (*r)->describe(setup, servo_names);
 }
 

@@ -14,9 +14,15 @@ constexpr double kPi = std::numbers::pi;
 
 class SineController : public Controller {
  public:
+  struct Steering {
+    JointFunction function;
+    double c, a, b;  // genes "steer.<function>.c/.a/.b"
+  };
+
   SineController(std::vector<JointFunction> functions, int harmonics, bool half_period_mirror,
                  double ramp_seconds, double start_phase, double frequency_hz,
-                 std::span<const double> coefficients, size_t num_servos)
+                 std::span<const double> coefficients, std::vector<Steering> steering,
+                 size_t num_servos)
       : functions_(std::move(functions)),
         harmonics_(harmonics),
         half_period_mirror_(half_period_mirror),
@@ -24,6 +30,7 @@ class SineController : public Controller {
         start_phase_(start_phase),
         frequency_hz_(frequency_hz),
         coefficients_(coefficients.begin(), coefficients.end()),
+        steering_(std::move(steering)),
         num_servos_(num_servos) {}
 
   void Compute(const ControllerInputs& inputs, std::span<double> targets) override {
@@ -43,6 +50,7 @@ class SineController : public Controller {
       targets[functions_[f].primary] = Ramped(c, tp, false, ramp);
       if (functions_[f].mirror >= 0) targets[functions_[f].mirror] = Ramped(c, tp, true, ramp);
     }
+    if (!steering_.empty()) Steer(inputs.heading_rad, tp, targets);
   }
 
  private:
@@ -70,6 +78,20 @@ class SineController : public Controller {
     return value;
   }
 
+  // Past a 0.5 rad (29 degree) error the correction stops growing: a robot that has turned
+  // that far is off its line anyway, and a larger error would only drive joints to their stops.
+  void Steer(double heading_rad, double tp, std::span<double> targets) const {
+    const double e = std::clamp(heading_rad, -0.5, 0.5);
+    const double s = std::sin(tp), k = std::cos(tp);
+    for (const Steering& st : steering_) {
+      if (st.c == 0 && st.a == 0 && st.b == 0) continue;  // an unevolved term keeps every bit
+      targets[st.function.primary] += e * (st.c + st.a * s + st.b * k);
+      // The mirror image (equal angles are mirror-image poses), half a period later: the same
+      // heading error turns both legs the same way.
+      if (st.function.mirror >= 0) targets[st.function.mirror] += e * (-st.c + st.a * s + st.b * k);
+    }
+  }
+
   std::vector<JointFunction> functions_;
   int harmonics_;
   bool half_period_mirror_;
@@ -77,6 +99,7 @@ class SineController : public Controller {
   double start_phase_;  // cycles
   double frequency_hz_;
   std::vector<double> coefficients_;  // per function: a0, a1, b1, ..., aN, bN
+  std::vector<Steering> steering_;
   size_t num_servos_;
 };
 
@@ -100,7 +123,45 @@ std::vector<Gene> DescribeSineGenome(const SineParams& params,
       genes.push_back({f.name + ".b" + std::to_string(n), -kPi, kPi, 0.0});
     }
   }
+  for (const std::string& name : params.steer()) {
+    for (const char* term : {".c", ".a", ".b"})
+      genes.push_back({"steer." + name + term, -kPi, kPi, 0.0});
+  }
   return genes;
+}
+
+namespace {
+
+// The steered functions in setup order, or an error naming the one that is not a function of
+// this robot under this grouping.
+Result<std::vector<JointFunction>> SteeredFunctions(const SineParams& params,
+                                                    std::span<const JointFunction> functions) {
+  std::vector<JointFunction> steered;
+  for (const std::string& name : params.steer()) {
+    auto it = std::find_if(functions.begin(), functions.end(),
+                           [&](const JointFunction& f) { return f.name == name; });
+    if (it == functions.end()) {
+      std::string known;
+      for (const JointFunction& f : functions) known += (known.empty() ? "" : ", ") + f.name;
+      return MakeError("controller.sine.steer: '" + name + "' is not a joint function of this " +
+                       std::string(params.symmetric() ? "symmetric " : "") +
+                       "controller (expected one of: " + known + ")");
+    }
+    if (std::find_if(steered.begin(), steered.end(), [&](const JointFunction& f) {
+          return f.name == name;
+        }) != steered.end())
+      return MakeError("controller.sine.steer: '" + name + "' is named twice");
+    steered.push_back(*it);
+  }
+  return steered;
+}
+
+}  // namespace
+
+Status CheckSineSteer(const SineParams& params, std::span<const std::string> servo_names) {
+  auto steered = SteeredFunctions(params, GroupServos(servo_names, params.symmetric()));
+  if (!steered) return steered.error();
+  return Status::Ok();
 }
 
 Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& params,
@@ -112,6 +173,9 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
                      std::to_string(params.min_frequency_hz()) + " and " +
                      std::to_string(params.max_frequency_hz()));
   }
+  std::vector<JointFunction> functions = GroupServos(servo_names, params.symmetric());
+  auto steered = SteeredFunctions(params, functions);
+  if (!steered) return steered.error();
   const size_t expected = DescribeSineGenome(params, servo_names).size();
   if (genome.size() != expected) {
     return MakeError("sine controller (harmonics " + std::to_string(params.harmonics()) +
@@ -123,11 +187,17 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
     if (!std::isfinite(genome[i]))
       return MakeError("sine controller: gene " + std::to_string(i) + " is not finite");
   }
+  const size_t pattern = 1 + functions.size() * (1 + 2 * params.harmonics());
+  std::vector<SineController::Steering> steering;
+  for (size_t i = 0; i < steered->size(); ++i) {
+    const double* g = &genome[pattern + 3 * i];
+    steering.push_back({(*steered)[i], g[0], g[1], g[2]});
+  }
   return std::unique_ptr<Controller>(new SineController(
-      GroupServos(servo_names, params.symmetric()), static_cast<int>(params.harmonics()),
+      std::move(functions), static_cast<int>(params.harmonics()),
       params.symmetric() && params.half_period_mirror(), params.ramp_seconds(),
       params.start_phase(), SineFrequencyHz(params, genome[0]),
-      genome.subspan(1), servo_names.size()));
+      genome.subspan(1, pattern - 1), std::move(steering), servo_names.size()));
 }
 
 Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t from_harmonics,
@@ -140,8 +210,16 @@ Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t fr
   }
   SineParams from = params;
   from.set_harmonics(from_harmonics);
+  const size_t steer_genes = 3 * static_cast<size_t>(params.steer_size());
   const size_t expected = DescribeSineGenome(from, servo_names).size();
   const size_t functions = GroupServos(servo_names, params.symmetric()).size();
+  // An open-loop gait (no steer genes) may seed a steered one: its steering starts at zero,
+  // which plays the open-loop gait's bits.
+  if (steer_genes > 0 && genome.size() == expected - steer_genes) {
+    std::vector<double> padded(genome.begin(), genome.end());
+    padded.resize(expected, 0.0);
+    return LiftSineGenome(params, from_harmonics, servo_names, padded);
+  }
   if (genome.size() != expected) {
     std::string message = "lifting a sine genome of " + std::to_string(from_harmonics) +
                           " harmonics: expected " + std::to_string(expected) + " genes, got " +
@@ -163,6 +241,7 @@ Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t fr
     std::copy_n(genome.begin() + 1 + f * from_stride, from_stride,
                 lifted.begin() + 1 + f * to_stride);
   }
+  lifted.insert(lifted.end(), genome.end() - static_cast<std::ptrdiff_t>(steer_genes), genome.end());
   return lifted;
 }
 

@@ -8,6 +8,7 @@
 //                     the gene's range and the zero-mean initial population starts at
 //                     sqrt(f_min * f_max) = 1.73 Hz, near the thesis's evolved 0.67..1.33 Hz gaits.
 //   then per function (GroupServos order): "<f>.a0", "<f>.a1", "<f>.b1", ..., "<f>.aN", "<f>.bN".
+//   then per steered function (controller.sine.steer, in its order): "steer.<f>.c", ".a", ".b".
 // Symmetric (§4.2.2): a pair's function is named by the joint without side ("hip_pitch") and its
 // genes are the left servo's; the right servo uses a_kn = a_jn and b_kn = b_jn + pi (eq. 4.5,
 // 4.6). For N = 1 this is exactly a half-period shift, right(t) = left(t + T/2); for every N it
@@ -29,6 +30,10 @@ namespace simloid {
 
 std::vector<Gene> DescribeSineGenome(const SineParams& params,
                                          std::span<const std::string> servo_names);
+
+// Every name in params.steer() is a joint function of this grouping, each named once; the
+// error names the field, the culprit and the functions there are.
+Status CheckSineSteer(const SineParams& params, std::span<const std::string> servo_names);
 
 // REQUIRES: genome.size() == DescribeSineGenome(...).size().
 Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& params,

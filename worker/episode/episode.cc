@@ -166,7 +166,20 @@ const ControllerInputs& EpisodeRunner::controller_inputs() {
   inputs_.accelerometers = accel_;
   inputs_.left_foot_contact = world_->left_foot_contact();
   inputs_.right_foot_contact = world_->right_foot_contact();
+  inputs_.heading_rad = heading_rad_;
   return inputs_;
+}
+
+// A rate gyro on the pelvis reads the angular velocity about the pelvis's own up axis; its
+// readings are summed every physics step (the controller may run less often). Noise has a stream
+// of its own per step (index 1), so it shifts no readout-noise draw.
+void EpisodeRunner::IntegrateGyro() {
+  double rate = world_->hip_angular_velocity().dot(world_->hip_rotation().col(2)) +
+                noise_.gyro_bias_rad_s;
+  if (noise_.gyro_sigma_rad_s > 0)
+    rate += noise_.gyro_sigma_rad_s *
+            Rng(DeriveSeed(noise_.seed, step_, 1, kSeedPurposeSensorNoise)).Normal();
+  heading_rad_ += rate * step_seconds_;
 }
 
 void EpisodeRunner::UpdateController() { controller_->Compute(controller_inputs(), targets_); }
@@ -220,6 +233,7 @@ bool EpisodeRunner::Step() {
     if (in_flight_.size() > 1 || (step_ - init_steps_) % controller_every_ == 0) SendTargets();
   }
   world_->Step();
+  IntegrateGyro();
   ++step_;
   inputs_fresh_ = false;
   AccumulateCost();

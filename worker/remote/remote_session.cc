@@ -35,6 +35,7 @@ enum Sensor : unsigned {
   kAngle = 1u << 5,    // privileged: exact joint angles, radians
   kHip = 1u << 6,      // privileged: hip position, metres
   kHeading = 1u << 7,  // privileged: hip yaw, radians
+  kGyro = 1u << 8,     // the pelvis gyro's integral (ControllerInputs::heading_rad), radians
 };
 constexpr unsigned kPrivilegedSensors = kAngle | kHip | kHeading;
 constexpr unsigned kDefaultSensors = kPos | kAcc;
@@ -44,7 +45,8 @@ struct SensorName {
 };
 constexpr SensorName kSensorNames[] = {{"pos", kPos},     {"speed", kSpeed}, {"load", kLoad},
                                        {"acc", kAcc},     {"feet", kFeet},   {"angle", kAngle},
-                                       {"hip", kHip},     {"heading", kHeading}};
+                                       {"hip", kHip},     {"heading", kHeading},
+                                       {"gyro", kGyro}};
 
 constexpr const char* kCommands =
     "help info setup reset targets goals torque speed sensors privileged period fitness done quit";
@@ -284,6 +286,10 @@ struct RemoteSession::Impl {
       const Eigen::Matrix3d r = w.hip_rotation();
       out += " heading=";
       AppendNumber(out, std::atan2(r(1, 0), r(0, 0)));
+    }
+    if (sensors & kGyro) {
+      out += " gyro=";
+      AppendNumber(out, in.heading_rad);
     }
     out += '\n';
     return out;

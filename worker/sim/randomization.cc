@@ -99,6 +99,14 @@ WorldDraw DrawWorld(const Setup& setup, uint64_t episode_seed, int num_servos, i
     // The loader keeps the range within [-1, 1], so a draw needs no clamp.
     s.mutable_controller()->mutable_sine()->set_start_phase(Draw(st, r.sine_start_phase()));
   }
+  if (r.has_gyro_bias_rad_s()) {
+    Rng st = StreamFor(episode_seed, Randomization::kGyroBiasRadSFieldNumber);
+    d.noise.gyro_bias_rad_s = Draw(st, r.gyro_bias_rad_s());
+  }
+  if (r.has_gyro_noise_rad_s()) {
+    Rng st = StreamFor(episode_seed, Randomization::kGyroNoiseRadSFieldNumber);
+    d.noise.gyro_sigma_rad_s = std::max(0.0, Draw(st, r.gyro_noise_rad_s()));
+  }
   Floor* floor = s.mutable_simulation()->mutable_floor();
   if (r.floor_types_size() > 0) {
     Rng st = StreamFor(episode_seed, Randomization::kFloorTypesFieldNumber);

@@ -14,6 +14,8 @@ struct SensorNoise {
   double accelerometer_sigma = 0;  // readout units (1.0 = 11.72 m/s^2)
   double angle_sigma_units = 0;    // AX-12 position units
   int latency_steps = 0;
+  double gyro_bias_rad_s = 0;
+  double gyro_sigma_rad_s = 0;     // per physics step
   uint64_t seed = 0;               // the noise stream of this episode
 };
 

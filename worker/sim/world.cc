@@ -805,6 +805,11 @@ Eigen::Matrix3d World::hip_rotation() const {
   return impl_->LinkPose(impl_->hip_link).linear();
 }
 
+Eigen::Vector3d World::hip_angular_velocity() const {
+  if (impl_->hip_link < 0 || impl_->link_body[impl_->hip_link] < 0) return Eigen::Vector3d::Zero();
+  return ToEigen(dBodyGetAngularVel(impl_->bodies[impl_->link_body[impl_->hip_link]]));
+}
+
 Eigen::Vector3d World::feet_midpoint() const {
   const auto& im = *impl_;
   if (im.l_foot < 0 || im.r_foot < 0 || im.model->links()[im.l_foot].collisions.empty() ||

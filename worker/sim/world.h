@@ -100,6 +100,7 @@ class World {
   int num_accelerometer_boards() const;
   Eigen::Vector3d hip_position() const;           // pelvis body origin, world frame
   Eigen::Matrix3d hip_rotation() const;
+  Eigen::Vector3d hip_angular_velocity() const;   // pelvis, rad/s, world frame
   Eigen::Vector3d feet_midpoint() const;          // midpoint of both feet centres
   bool left_foot_contact() const;
   bool right_foot_contact() const;
