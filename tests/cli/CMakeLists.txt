@@ -19,3 +19,6 @@ set_tests_properties(cli.evo-worker.dump_setup PROPERTIES PASS_REGULAR_EXPRESSIO
 add_test(NAME cli.bench_gaits_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_gaits_smoke.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(cli.bench_gaits_smoke PROPERTIES TIMEOUT 600)
+# The build id's commit is the sources' at build time, -dirty with uncommitted changes.
+add_test(NAME cli.build_id_names_the_commit
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_id.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:evo-worker>)
