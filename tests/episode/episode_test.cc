@@ -333,6 +333,7 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
       {"a1-sine-n2.pbtxt", "forward-sine-n2-suite-k12.genome", 1.4373107675121397,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
+      {"steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome", 2.2415923775695488},
   };
   for (const Shipped& g : shipped) {
     simloid::Setup setup = Load(g.setup, g.overrides);
@@ -589,6 +590,21 @@ Json RunJson(const std::string& cmd) {
   auto v = ParseJson(out);
   EXPECT_TRUE(v.ok()) << cmd << "\n" << out;
   return v.ok() ? *v : Json();
+}
+
+// Issue 7's goal, held by the steered gait: the standard suite's 20 worlds, >= 90 % without
+// abort and median >= 1.5 m in 10 s. The figures are bits of this build, so the test is not a
+// gamble; a change to the physics, the servo, the suite or the gyro that breaks the goal fails
+// here and names the figures (the header records 95 % and 2.21 m).
+TEST(Robustness, TheSteeredGaitMeetsIssue7sGoalOnTheStandardSuite) {
+  const std::string src = SIMLOID_SOURCE_DIR;
+  Json r = RunJson(std::string(EVO_WORKER_PATH) + " robustness --json --setup " + src +
+                   "/deploy/setups/steer-sine-n2.pbtxt --genome " + src +
+                   "/deploy/gaits/forward-sine-n2-steer.genome --trials 20 --suite " + src +
+                   "/deploy/suites/standard.pbtxt");
+  ASSERT_TRUE(r.contains("no_abort_fraction") && r.contains("q50"));
+  EXPECT_GE(r.at("no_abort_fraction").get<double>(), 0.9);
+  EXPECT_GE(r.at("q50").get<double>(), 1.5);
 }
 
 TEST(Robustness, JsonReportsQuantilesAndAborts) {
