@@ -254,5 +254,17 @@ TEST(ExportKeyframesCommand, WritesMtn) {
   EXPECT_NE(inv.err.find("r_tail"), std::string::npos);
 }
 
+// A steered gait played open loop is another gait, so it is refused by name, not exported.
+TEST(ExportKeyframesCommand, RefusesASteeredGait) {
+  const std::string out = testing_support::ScratchPath("steer.kf");
+  Output e = RunWorker("export-keyframes --setup " + kSetups + "steer-sine-n2.pbtxt --genome " +
+                       std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2-steer.genome" +
+                       " --hz 10 --period --out " + out);
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find("steer-sine-n2.pbtxt: controller.sine.steer: a steered gait"),
+            std::string::npos) << e.err;
+  EXPECT_FALSE(std::ifstream(out).good());
+}
+
 }  // namespace
 }  // namespace simloid
