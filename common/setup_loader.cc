@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <span>
 #include <sstream>
 
@@ -367,6 +368,37 @@ bool ParseDouble(const std::string& text, double& out) {
   return end == text.c_str() + text.size();
 }
 
+// A repeated scalar field from a list in the setup file's own syntax, replacing what the file
+// held: --set 'controller.sine.steer=["hip_yaw", "knee"]', --set randomization.step_seconds=[0.01];
+// [] clears it, and one bare value is a list of one.
+Status SetRepeated(pb::Message& m, const pb::FieldDescriptor* f, const std::string& value,
+                   const std::string& assignment) {
+  std::string list = value;
+  list.erase(0, list.find_first_not_of(" \t"));
+  if (list.empty() || list.front() != '[') list = "[" + list + "]";
+  std::unique_ptr<pb::Message> parsed(m.New());
+  // The parser's words without its position, which counts from a field name the user never typed.
+  struct FirstError : pb::io::ErrorCollector {
+    void AddError(int, pb::io::ColumnNumber, const std::string& message) override {
+      if (first.empty()) first = message;
+    }
+    void AddWarning(int, pb::io::ColumnNumber, const std::string&) override {}
+    std::string first;
+  } errors;
+  pb::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(f->name() + ": " + list, parsed.get())) {
+    const char* example = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_STRING ? "[\"a\", \"b\"]"
+                          : f->cpp_type() == pb::FieldDescriptor::CPPTYPE_ENUM ? "[NAME, NAME]"
+                                                                               : "[1, 2]";
+    return MakeError("--set " + assignment + ": expected a list such as " + example + " for " +
+                     f->full_name().substr(f->full_name().find('.') + 1) + ", got \"" + value +
+                     "\" (" + errors.first + ")");
+  }
+  m.GetReflection()->SwapFields(&m, parsed.get(), {f});
+  return Status::Ok();
+}
+
 Status SetScalar(pb::Message& m, const pb::FieldDescriptor* f, const std::string& value,
                  const std::string& assignment) {
   const pb::Reflection* r = m.GetReflection();
@@ -648,9 +680,12 @@ Status ApplyOverride(Setup& setup, const std::string& assignment) {
       }
       return SetScalar(*entry, entry->GetDescriptor()->field(1), value, assignment);
     }
-    if (f->is_repeated())
+    if (f->is_repeated()) {
+      if (last && f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE)
+        return SetRepeated(*m, f, value, assignment);
       return MakeError("--set " + assignment + ": " + here +
-                       " is a repeated field and cannot be set with --set; edit the file");
+                       " is a repeated field of messages and cannot be set with --set; edit the file");
+    }
     if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
       if (last)
         return MakeError("--set " + assignment + ": " + here +

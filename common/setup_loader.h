@@ -29,8 +29,10 @@ Result<Setup> LoadSetup(const SetupSource& source);
 // paths; `origin` names the text in errors. Validates ranges.
 Result<Setup> ParseSetupText(const std::string& text, const std::string& origin);
 
-// Applies one "field.path=value" override. Fails on unknown fields, messages, repeated fields
-// or values of the wrong type, naming the override.
+// Applies one "field.path=value" override; a repeated scalar field takes a list in the setup
+// file's syntax ('controller.sine.steer=["hip_yaw", "knee"]') that replaces its values. Fails on
+// unknown fields, messages, repeated fields of messages or values of the wrong type, naming the
+// override.
 Status ApplyOverride(Setup& setup, const std::string& assignment);
 
 // Range checks from the (range) options and the cross-field rules (selection <= population,

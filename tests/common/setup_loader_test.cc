@@ -97,6 +97,37 @@ TEST_F(SetupLoaderTest, OverridesApplyInOrderAndAreChecked) {
   EXPECT_NE(r.error().message.find("simulation.step_seconds"), std::string::npos);
 }
 
+// Repeated scalar fields take a list in the file's own syntax and replace what the file held;
+// a bad list is refused naming the override.
+TEST_F(SetupLoaderTest, RepeatedFieldsTakeAListFromSet) {
+  const std::string file = Write("lists.pbtxt",
+                                 "controller { type: \"sine\" sine { steer: \"knee\" } }\n"
+                                 "randomization { step_seconds: [0.01, 0.02] }\n");
+  auto s = LoadSetup({file, {"controller.sine.steer=[\"hip_yaw\", \"hip_pitch\"]",
+                             "randomization.step_seconds=0.01", "randomization.floor_types=[FLAT, ROUGH]"}});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_EQ(s->controller().sine().steer_size(), 2);
+  EXPECT_EQ(s->controller().sine().steer(0), "hip_yaw");
+  EXPECT_EQ(s->controller().sine().steer(1), "hip_pitch");
+  ASSERT_EQ(s->randomization().step_seconds_size(), 1);
+  EXPECT_EQ(s->randomization().step_seconds(0), 0.01);
+  EXPECT_EQ(s->randomization().floor_types_size(), 2);
+  auto cleared = LoadSetup({file, {"controller.sine.steer=[]"}});
+  ASSERT_TRUE(cleared.ok()) << cleared.error().message;
+  EXPECT_EQ(cleared->controller().sine().steer_size(), 0);
+
+  auto unquoted = LoadSetup({file, {"controller.sine.steer=[hip_yaw]"}});
+  ASSERT_FALSE(unquoted.ok());
+  EXPECT_NE(unquoted.error().message.find("--set controller.sine.steer=[hip_yaw]: expected a list "
+                                          "such as [\"a\", \"b\"] for SineParams.steer"),
+            std::string::npos) << unquoted.error().message;
+  // The list's values meet the same checks as the file's.
+  auto too_long = LoadSetup({file, {"randomization.step_seconds=[0.5]"}});
+  ASSERT_FALSE(too_long.ok());
+  EXPECT_NE(too_long.error().message.find("randomization.step_seconds"), std::string::npos)
+      << too_long.error().message;
+}
+
 // Issue 7: a range with min > max, K = 0 and a quantile outside [0, 1] name file:line.
 TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
   auto bad_range = Write("range_order.pbtxt",
