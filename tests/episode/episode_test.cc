@@ -448,13 +448,23 @@ HeadingTrace TraceHeading(const simloid::Setup& setup, std::span<const double> g
   return out;
 }
 
-// The pelvis gyro, integrated from t = 0 (init phase included), follows the pelvis's turn; it
-// only feeds a steered controller, so its bias and noise move no bit of an open-loop episode.
+// The pelvis gyro, integrated from t = 0 (init phase included), follows the pelvis's turn. The
+// turn gait is played as a steered gait with its steering at zero: it reads the gyro and moves
+// exactly as the open-loop gait does, so the gyro's bias and noise move no physics bit.
 TEST(Gyro, HeadingIsThePelvisTurnSinceTheStartPlusTheDrawnBias) {
-  simloid::Setup fixed = Load("cma-turn-sine.pbtxt", {"task.episode_seconds=3"});
-  auto genome = ReadGenomeForSetup(fixed, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/turn-sine.genome");
+  simloid::Setup open_loop = Load("cma-turn-sine.pbtxt", {"task.episode_seconds=3"});
+  auto open_genome = ReadGenomeForSetup(open_loop, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/turn-sine.genome");
+  ASSERT_TRUE(open_genome.ok()) << open_genome.error().message;
+  simloid::Setup fixed = open_loop;
+  fixed.mutable_controller()->mutable_sine()->add_steer("l_hip_yaw");
+  auto genome = LiftGenome(fixed, open_loop.controller().sine().harmonics(), *open_genome);
   ASSERT_TRUE(genome.ok()) << genome.error().message;
+  ASSERT_EQ(genome->size(), open_genome->size() + 3);
   HeadingTrace exact = TraceHeading(fixed, *genome, 7);
+  // An open-loop controller does not read the gyro, so the runner does not integrate it.
+  HeadingTrace unread = TraceHeading(open_loop, *open_genome, 7);
+  EXPECT_EQ(unread.yaw, exact.yaw);
+  for (double h : unread.heading) ASSERT_EQ(h, 0.0);
   ASSERT_GT(exact.heading.size(), 100u);
   // The turn gait turns far, so unwrap the world yaw as the task does.
   double turn = 0;
@@ -483,7 +493,7 @@ TEST(Gyro, HeadingIsThePelvisTurnSinceTheStartPlusTheDrawnBias) {
   EXPECT_EQ(a.yaw, exact.yaw);
   EXPECT_NE(a.heading, exact.heading);
   auto result = RunEpisode(noisy, *genome, 7);
-  auto plain = RunEpisode(fixed, *genome, 7);
+  auto plain = RunEpisode(open_loop, *open_genome, 7);
   ASSERT_TRUE(result.ok() && plain.ok());
   EXPECT_EQ(Bits(result->fitness), Bits(plain->fitness));
 }

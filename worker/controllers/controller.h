@@ -24,7 +24,7 @@ struct ControllerInputs {
   bool left_foot_contact = false;
   bool right_foot_contact = false;
   // The pelvis's turn since t = 0 of the episode (before the init phase), counterclockwise
-  // positive, in radians: a yaw-rate gyro's readings (with a randomized world's bias and noise)
+  // positive, in radians (0 unless the controller reads_heading()): a yaw-rate gyro's readings (with a randomized world's bias and noise)
   // summed over the physics steps, as a robot's firmware would integrate them from standing.
   double heading_rad = 0;
 };
@@ -36,6 +36,10 @@ class Controller {
   // Seconds of simulated time between Compute calls; 0 = every physics step. The runner holds
   // the last targets in between (the neural net updates at 20 Hz, §4.3.5).
   virtual double update_period_seconds() const { return 0.0; }
+
+  // Whether Compute reads ControllerInputs::heading_rad. The runner integrates the gyro every
+  // physics step only for a controller that does; for the others heading_rad stays 0.
+  virtual bool reads_heading() const { return false; }
 
   // Writes one target angle (radians, before clamping to joint limits) per servo, in servo
   // order. REQUIRES: targets.size() == number of servos the controller was built for.

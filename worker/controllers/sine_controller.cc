@@ -33,6 +33,8 @@ class SineController : public Controller {
         steering_(std::move(steering)),
         num_servos_(num_servos) {}
 
+  bool reads_heading() const override { return !steering_.empty(); }
+
   void Compute(const ControllerInputs& inputs, std::span<double> targets) override {
     if (targets.size() != num_servos_) std::abort();  // broken REQUIRES of Controller::Compute
     // Unshifted, the phase is computed as it always was, so every stored gait keeps its bits.

@@ -87,6 +87,7 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   auto controller = make_controller(draw.setup, *r->world_);
   if (!controller) return controller.error();
   r->controller_ = std::move(*controller);
+  r->integrate_gyro_ = r->controller_->reads_heading();
   auto task = CreateTask(setup);
   if (!task) return task.error();
   r->task_ = std::move(*task);
@@ -171,7 +172,8 @@ const ControllerInputs& EpisodeRunner::controller_inputs() {
 }
 
 // A rate gyro on the pelvis reads the angular velocity about the pelvis's own up axis; its
-// readings are summed every physics step (the controller may run less often). Noise has a stream
+// readings are summed every physics step (the controller may run less often), for a controller
+// that reads them: an open-loop gait's physics step does no gyro work. Noise has a stream
 // of its own per step (index 1), so it shifts no readout-noise draw.
 void EpisodeRunner::IntegrateGyro() {
   double rate = world_->hip_angular_velocity().dot(world_->hip_rotation().col(2)) +
@@ -233,7 +235,7 @@ bool EpisodeRunner::Step() {
     if (in_flight_.size() > 1 || (step_ - init_steps_) % controller_every_ == 0) SendTargets();
   }
   world_->Step();
-  IntegrateGyro();
+  if (integrate_gyro_) IntegrateGyro();
   ++step_;
   inputs_fresh_ = false;
   AccumulateCost();

@@ -58,6 +58,8 @@ class ExternalController : public Controller {
   ExternalController(const std::vector<double>* targets, double period)
       : targets_(targets), period_(period) {}
   double update_period_seconds() const override { return period_; }
+  // The client may ask for `gyro` at any step, and the integral starts at t = 0.
+  bool reads_heading() const override { return true; }
   void Compute(const ControllerInputs&, std::span<double> targets) override {
     std::copy(targets_->begin(), targets_->end(), targets.begin());
   }
