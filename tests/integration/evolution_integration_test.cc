@@ -237,6 +237,12 @@ class EvolutionIT : public ::testing::Test {
     return std::make_unique<Process>(argv, (dir_ / name).string());
   }
 
+  // Runs SQL on the stopped master's database with the sqlite3 shell, as an older build would
+  // have left it; the shell's output is the SELECTs' rows.
+  Output RewriteDatabase(const std::string& sql) {
+    return RunCommand({"/usr/bin/sqlite3", db_, sql}, (dir_ / "sqlite").string());
+  }
+
   // Evaluations durable so far (read-only, beside the running master).
   uint64_t Evaluations() {
     auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
@@ -342,12 +348,9 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
   }
   // What a build from before controller.sine.start_phase stored: the text without the field,
   // and that text's hash. The same setup read by this build is still the same setup.
-  auto older = RunCommand({"/usr/bin/sqlite3", db_,
-                           "UPDATE runs SET setup_text = replace(setup_text, "
-                           "char(10) || '    start_phase: 0', ''), "
-                           "setup_hash = '0123456789abcdef0123456789abcdef'; "
-                           "SELECT setup_text FROM runs;"},
-                          (dir_ / "sqlite").string());
+  auto older = RewriteDatabase(
+      "UPDATE runs SET setup_text = replace(setup_text, char(10) || '    start_phase: 0', ''), "
+      "setup_hash = '0123456789abcdef0123456789abcdef'; SELECT setup_text FROM runs;");
   ASSERT_EQ(older.code, 0) << older.err;
   ASSERT_EQ(older.out.find("start_phase"), std::string::npos) << older.out;
   ASSERT_NE(older.out.find("ramp_seconds: 0"), std::string::npos) << older.out;
@@ -379,12 +382,10 @@ TEST_F(EvolutionIT, RunNamingFilesByPathResumesAndNamesThemByHash) {
   worker->Signal(SIGKILL);
   worker->Wait(5s);
   // What an older master stored: the path as the setup file gave it.
-  auto old_setup = RunCommand(
-      {"/usr/bin/sqlite3", db_,
-       "UPDATE runs SET setup_text = replace(setup_text, substr(setup_text, "
-       "instr(setup_text, 'sha256:'), 71), 'bioloid.urdf'); DELETE FROM files; "
-       "SELECT setup_text FROM runs;"},
-      (dir_ / "sqlite").string());
+  auto old_setup = RewriteDatabase(
+      "UPDATE runs SET setup_text = replace(setup_text, substr(setup_text, "
+      "instr(setup_text, 'sha256:'), 71), 'bioloid.urdf'); DELETE FROM files; "
+      "SELECT setup_text FROM runs;");
   ASSERT_EQ(old_setup.code, 0) << old_setup.err;
   ASSERT_NE(old_setup.out.find("model: \"bioloid.urdf\""), std::string::npos) << old_setup.out;
 
