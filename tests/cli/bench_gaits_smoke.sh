@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# scripts/bench-gaits end to end at a toy budget, both algorithms with --robust: the table has a
-# number for every (algorithm, budget) and the robust runs' stored setups hold the standard
-# suite's ranges and K (the path the README's robust-fitness table is measured on).
+# scripts/bench-gaits end to end at a toy budget, both algorithms side by side (--parallel 2) with
+# --robust: the table has a number for every (algorithm, budget) and the robust runs' stored
+# setups hold the standard suite's ranges and K (the path the README's robust-fitness table is
+# measured on).
 #   bench_gaits_smoke.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src="$1" build="$2"
@@ -9,7 +10,7 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "bench_gaits_smoke: $*" >&2; cat "$tmp/table" >&2 || true; exit 1; }
 
-SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 \
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
   --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 50 100 >"$tmp/table"
 
 for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.01/robust2 100"; do
