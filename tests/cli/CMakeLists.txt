@@ -15,6 +15,13 @@ add_test(NAME cli.evo-worker.dump_setup
   COMMAND evo-worker eval --setup ${CMAKE_SOURCE_DIR}/deploy/setups/stand.pbtxt
           --set seed=77 --dump-setup)
 set_tests_properties(cli.evo-worker.dump_setup PROPERTIES PASS_REGULAR_EXPRESSION "seed: 77")
+# Without physics a steered gait's heading reads 0: the command says so rather than let its rows
+# pass for what the robot plays.
+add_test(NAME cli.evo-worker.controller_says_a_steered_gait_plays_open_loop
+  COMMAND evo-worker controller --setup ${CMAKE_SOURCE_DIR}/deploy/setups/steer-sine-n2.pbtxt
+          --genome ${CMAKE_SOURCE_DIR}/deploy/gaits/forward-sine-n2-steer.genome --seconds 0.1)
+set_tests_properties(cli.evo-worker.controller_says_a_steered_gait_plays_open_loop PROPERTIES
+  PASS_REGULAR_EXPRESSION "reads 0 here, so these are the open-loop targets")
 # scripts/bench-gaits at a toy budget: rows for both algorithms, robust setups stored whole.
 add_test(NAME cli.bench_gaits_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_gaits_smoke.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})

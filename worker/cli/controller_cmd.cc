@@ -36,6 +36,14 @@ int RunController(const ControllerOptions& o) {
   auto controller = CreateController(*setup, *names, *genome);
   if (!controller) return Fail(controller.error().message);
 
+  // A heading-feedback controller would read a gyro that only exists with physics; said on stderr
+  // so the CSV on stdout stays clean, and so nobody mistakes these rows for what the robot plays.
+  if ((*controller)->reads_heading())
+    std::fprintf(stderr,
+                 "note: %s reads the pelvis gyro's heading (controller.sine.steer); without "
+                 "physics it reads 0 here, so these are the open-loop targets, not what the "
+                 "robot plays (evo-worker view shows the episode)\n",
+                 o.setup.path.c_str());
   const double period = (*controller)->update_period_seconds() > 0
                             ? (*controller)->update_period_seconds()
                             : setup->simulation().step_seconds();
