@@ -2,7 +2,7 @@
 # scripts/bench-gaits end to end at a toy budget, both algorithms side by side (--parallel 2) with
 # --robust: the table has a number for every (algorithm, budget) and the robust runs' stored
 # setups hold the standard suite's ranges and K (the path the README's robust-fitness table is
-# measured on).
+# measured on), and the largest budget's rows add the best genome's robustness check.
 #   bench_gaits_smoke.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src="$1" build="$2"
@@ -19,7 +19,16 @@ for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.0
   [ -n "$median" ] || fail "no row for $algo at $budget evaluations"
   [[ "$median" =~ ^-?[0-9]+\.[0-9]+$ ]] || fail "$algo at $budget: median '$median' is not a number"
 done
+# The largest budget's rows carry the best genome's check in the suite's worlds: a median
+# distance, its share of the best fitness and a no-abort percentage.
+for algo in "GA/robust2" "CMA_ES/0.01/robust2"; do
+  check=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $8, $9, $10}' "$tmp/table")
+  [[ "$check" =~ ^-?[0-9]+\.[0-9]+\ -?[0-9]+\.[0-9]+\ [0-9]+%$ ]] || fail "$algo: no suite check at 100 evaluations: '$check'"
+  other=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 50 {print NF}' "$tmp/table")
+  [ "$other" = 7 ] || fail "$algo: the 50-evaluation row has $other fields, expected 7 (no check below the largest budget)"
+done
 for algo in GA CMA_ES; do
+  [ -s "$tmp/runs/a1-sine-n2-$algo-1.db.robustness.json" ] || fail "$algo: no robustness JSON for the best genome"
   db="$tmp/runs/a1-sine-n2-$algo-1.db"
   [ -f "$db" ] || fail "$db missing"
   "$build/bin/evo-ctl" --db "$db" export-setup bench --out "$tmp/export-$algo" >/dev/null
