@@ -39,4 +39,12 @@ for algo in GA CMA_ES; do
   grep -q "randomize_episodes: true" "$setup" || fail "$algo: stored setup keeps the same worlds"
   if grep -q "randomization_suite" "$setup"; then fail "$algo: stored setup still names the suite file"; fi
 done
+# The same command again keeps the finished runs: the same table, and one run per database.
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 50 100 >"$tmp/again"
+cmp -s "$tmp/table" "$tmp/again" || { diff "$tmp/table" "$tmp/again" >&2; fail "a second invocation changed the table"; }
+for algo in GA CMA_ES; do
+  runs=$("$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-$algo-1.db" status | grep -c ' bench ')
+  [ "$runs" = 1 ] || fail "$algo: a second invocation left $runs runs in the database, expected 1"
+done
 echo "bench_gaits_smoke: ok"
