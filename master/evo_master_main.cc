@@ -114,7 +114,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "evo-master: cannot add the run: %s\n", added.error().message.c_str());
       return 2;
     }
-    if (added->resumed) {
+    if (added->finished) {
+      spdlog::info("run {} '{}' from this setup finished already in {}: not running it again "
+                   "(it would repeat its results; --set name=NEW runs a copy)",
+                   added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
+    } else if (added->resumed) {
       spdlog::info("run {} '{}' from this setup is already in {}: resuming it, not adding another",
                    added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
     }

@@ -293,6 +293,13 @@ Result<Master::AddedRun> Master::AddOrResumeRun(const Setup& given) {
   for (const auto& [id, run] : runs_)
     if (run.record.name == name) same_name = &run;
   if (same_name == nullptr) {
+    // The same setup again after its run finished would evolve the same bits once more under
+    // the same name, and evo-ctl would then find the copy, not the run asked about.
+    if (auto finished = FinishedRunWithSetup(name, given); !finished.ok()) {
+      return finished.error();
+    } else if (*finished) {
+      return AddedRun{**finished, true, true};
+    }
     auto id = AddRun(given);
     if (!id.ok()) return id.error();
     return AddedRun{*id, false};
@@ -313,6 +320,27 @@ Result<Master::AddedRun> Master::AddOrResumeRun(const Setup& given) {
                    "` (no --setup; `evo-ctl --db " + options_.db_path + " stop " +
                    std::to_string(r.id) + "` beside it ends it for good), or add this setup "
                    "as a run of another name (--set name=NEW)");
+}
+
+Result<std::optional<int64_t>> Master::FinishedRunWithSetup(const std::string& name,
+                                                            const Setup& given) {
+  auto runs = store_->Runs();
+  if (!runs.ok()) return runs.error();
+  std::optional<std::string> bundled_hash;
+  // Newest first, as evo-ctl resolves a name.
+  for (auto r = runs->rbegin(); r != runs->rend(); ++r) {
+    if (r->name != name || r->state != store::RunState::kFinished) continue;
+    if (!bundled_hash) {
+      if (Status s = ValidateSetup(given, "setup"); !s.ok()) return s.error();
+      Setup bundled = given;
+      if (auto files = BundleSetupFiles(bundled); !files.ok()) return files.error();
+      bundled_hash = SetupHash(bundled);
+    }
+    // Read by this build, as a resumed run's setup is compared.
+    auto stored = ParseSetupText(r->setup_text, "run " + std::to_string(r->id));
+    if (stored.ok() && SetupHash(*stored) == *bundled_hash) return std::optional<int64_t>(r->id);
+  }
+  return std::optional<int64_t>();
 }
 
 Result<int64_t> Master::AddRun(const Setup& given) {

@@ -95,10 +95,12 @@ class Master {
   // What `evo-master --setup S` does, so that running the same command again after a crash
   // resumes instead of starting a second copy that competes for the workers: an unfinished run
   // of S's name whose stored setup, as this build reads it, is S is resumed as it stands; one
-  // whose setup differs is an error that names it and the ways on; otherwise S is added.
+  // whose setup differs is an error that names it and the ways on; a finished run of S's name
+  // and setup is left as it is (running it again would repeat its bits); otherwise S is added.
   struct AddedRun {
     int64_t id = 0;
-    bool resumed = false;  // the run was already in the database
+    bool resumed = false;   // the run was already in the database
+    bool finished = false;  // ... and had finished: nothing was added
   };
   Result<AddedRun> AddOrResumeRun(const Setup& setup);
 
@@ -119,6 +121,8 @@ class Master {
   nlohmann::ordered_json StatusJson();
 
  private:
+  // The newest finished run named `name` whose stored setup, as this build reads it, is `given`.
+  Result<std::optional<int64_t>> FinishedRunWithSetup(const std::string& name, const Setup& given);
   using Clock = std::chrono::steady_clock;
 
   struct Individual {

@@ -318,7 +318,8 @@ TEST_F(EvolutionIT, MasterKilledMidGenerationResumesFromItsFile) {
 
 // `evo-master --db D --setup S` run again after a crash (a systemd restart, a resubmitted job)
 // resumes S's run instead of adding a second copy beside it that competes for the workers; a
-// changed setup under the same name is refused and leaves the file as it was.
+// changed setup under the same name is refused and leaves the file as it was; once the run has
+// finished, the same command leaves it alone.
 TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
   const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
   auto master = StartMaster(bind, true);
@@ -361,6 +362,23 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
   EXPECT_EQ(*code, 0) << again->Stderr();
   EXPECT_NE(again->Stderr().find("resuming it, not adding another"), std::string::npos)
       << again->Stderr();
+  {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    auto runs = (*store)->Runs();
+    ASSERT_TRUE(runs.ok());
+    EXPECT_EQ(runs->size(), 1u);
+  }
+  ExpectSameAsReference(dir_, db_);
+
+  // Once finished, the same command again leaves the run alone instead of evolving its bits a
+  // second time under its name (evo-ctl would then answer for the copy).
+  auto after_finish = StartMaster(bind, true);
+  auto finished_code = after_finish->Wait(30s);
+  ASSERT_TRUE(finished_code.has_value()) << "a master for a finished run did not exit";
+  EXPECT_EQ(*finished_code, 0) << after_finish->Stderr();
+  EXPECT_NE(after_finish->Stderr().find("finished already"), std::string::npos)
+      << after_finish->Stderr();
   auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
   ASSERT_TRUE(store.ok()) << store.error().message;
   auto runs = (*store)->Runs();
