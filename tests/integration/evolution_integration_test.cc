@@ -250,6 +250,13 @@ class EvolutionIT : public ::testing::Test {
     auto run = (*store)->FindRun("rastrigin-it");
     return run.ok() ? run->evaluations : 0;
   }
+  // How many runs the file holds; -1 when it cannot be read.
+  int RunsInDatabase() {
+    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
+    if (!store.ok()) return -1;
+    auto runs = (*store)->Runs();
+    return runs.ok() ? static_cast<int>(runs->size()) : -1;
+  }
   void WaitForEvaluations(uint64_t n, std::chrono::milliseconds timeout = 30s) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (Evaluations() < n && std::chrono::steady_clock::now() < deadline)
@@ -339,14 +346,8 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
   EXPECT_NE(refused.Stderr().find("run 1 'rastrigin-it'"), std::string::npos) << refused.Stderr();
   EXPECT_NE(refused.Stderr().find("setup differs"), std::string::npos) << refused.Stderr();
   EXPECT_NE(refused.Stderr().find("--set name=NEW"), std::string::npos) << refused.Stderr();
-  {
-    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
-    ASSERT_TRUE(store.ok()) << store.error().message;
-    auto runs = (*store)->Runs();
-    ASSERT_TRUE(runs.ok());
-    EXPECT_EQ(runs->size(), 1u);
-    EXPECT_EQ(Evaluations(), before);
-  }
+  EXPECT_EQ(RunsInDatabase(), 1);
+  EXPECT_EQ(Evaluations(), before);
   // What a build from before controller.sine.start_phase stored: the text without the field,
   // and that text's hash. The same setup read by this build is still the same setup.
   auto older = RewriteDatabase(
@@ -356,35 +357,20 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
   ASSERT_EQ(older.out.find("start_phase"), std::string::npos) << older.out;
   ASSERT_NE(older.out.find("ramp_seconds: 0"), std::string::npos) << older.out;
 
-  auto again = StartMaster(bind, true);
-  auto code = again->Wait(60s);
-  ASSERT_TRUE(code.has_value()) << "restarted master did not finish";
-  EXPECT_EQ(*code, 0) << again->Stderr();
-  EXPECT_NE(again->Stderr().find("resuming it, not adding another"), std::string::npos)
-      << again->Stderr();
-  {
-    auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
-    ASSERT_TRUE(store.ok()) << store.error().message;
-    auto runs = (*store)->Runs();
-    ASSERT_TRUE(runs.ok());
-    EXPECT_EQ(runs->size(), 1u);
-  }
-  ExpectSameAsReference(dir_, db_);
-
-  // Once finished, the same command again leaves the run alone instead of evolving its bits a
-  // second time under its name (evo-ctl would then answer for the copy).
-  auto after_finish = StartMaster(bind, true);
-  auto finished_code = after_finish->Wait(30s);
-  ASSERT_TRUE(finished_code.has_value()) << "a master for a finished run did not exit";
-  EXPECT_EQ(*finished_code, 0) << after_finish->Stderr();
-  EXPECT_NE(after_finish->Stderr().find("finished already"), std::string::npos)
-      << after_finish->Stderr();
-  auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
-  ASSERT_TRUE(store.ok()) << store.error().message;
-  auto runs = (*store)->Runs();
-  ASSERT_TRUE(runs.ok());
-  EXPECT_EQ(runs->size(), 1u);
-  ExpectSameAsReference(dir_, db_);
+  // The same command as at the start, to its end: one run in the file, the undisturbed bits.
+  auto same_command_says = [&](const std::string& said) {
+    auto again = StartMaster(bind, true);
+    auto code = again->Wait(60s);
+    ASSERT_TRUE(code.has_value()) << "the master did not exit";
+    EXPECT_EQ(*code, 0) << again->Stderr();
+    EXPECT_NE(again->Stderr().find(said), std::string::npos) << again->Stderr();
+    EXPECT_EQ(RunsInDatabase(), 1);
+    ExpectSameAsReference(dir_, db_);
+  };
+  same_command_says("resuming it, not adding another");
+  // Once finished, it leaves the run alone instead of evolving its bits a second time under its
+  // name (evo-ctl would then answer for the copy).
+  same_command_says("finished already");
 }
 
 // A run added before setups carried their files (schema < 5) names the robot by path. It still
