@@ -32,6 +32,8 @@ struct Options {
   double timeout_seconds = 5;
   bool json = false, csv = false, summary = false;
   std::string run, out;
+  bool mean = false;                    // best --mean
+  std::optional<uint64_t> generation;  // best --generation
   std::vector<std::string> assignments;
   std::string keys_dir, server_key, key;  // CURVE (common/auth/keys.h)
   std::vector<std::string> worker_names, operator_names;  // keygen
@@ -151,6 +153,8 @@ Result<Json> RunDocument(const Options& o, wire::ControlRequest::Command command
     wire::ControlRequest req;
     req.set_command(command);
     req.set_run(o.run);
+    req.set_mean(o.mean);
+    if (o.generation) req.set_generation(*o.generation);
     auto reply = Ask(o, o.master, req);
     if (!reply.ok()) return reply.error();
     if (!reply->ok()) return MakeError(reply->error());
@@ -160,8 +164,9 @@ Result<Json> RunDocument(const Options& o, wire::ControlRequest::Command command
   }
   auto db = OpenDb(o);
   if (!db.ok()) return db.error();
-  return command == wire::ControlRequest::BEST ? master::BestDocument(**db, o.run)
-                                               : master::HistoryDocument(**db, o.run);
+  return command == wire::ControlRequest::BEST
+             ? master::BestDocument(**db, o.run, {o.mean, o.generation})
+             : master::HistoryDocument(**db, o.run);
 }
 
 int Best(const Options& o) {
@@ -169,7 +174,7 @@ int Best(const Options& o) {
   if (!doc.ok()) return Fail(doc.error().message, 2);
   const Json* genes = Member(*doc, "genome");
   const Json* fitness = Member(*doc, "fitness");
-  if (!genes || !genes->is_array() || !fitness || !fitness->is_number())
+  if (!genes || !genes->is_array() || (!o.mean && (!fitness || !fitness->is_number())))
     return Fail("best: reply without fitness and genome");
   std::vector<double> genome;
   for (const Json& g : *genes) {
@@ -185,10 +190,19 @@ int Best(const Options& o) {
     return v && v->is_number() ? v->get<unsigned long long>() : 0ULL;
   };
   char summary[512];
-  std::snprintf(summary, sizeof summary,
-                "run %llu '%s' generation %llu index %llu fitness %.17g episode seed %s",
-                count("run_id"), text("run").c_str(), count("generation"), count("index"),
-                fitness->get<double>(), text("episode_seed").c_str());
+  if (o.mean) {
+    const Json* sigma = Member(*doc, "sigma");
+    std::snprintf(summary, sizeof summary,
+                  "run %llu '%s' CMA-ES mean that generation %llu was sampled around (sigma "
+                  "%.6g); the run never played it: evo-worker eval does",
+                  count("run_id"), text("run").c_str(), count("generation"),
+                  sigma && sigma->is_number() ? sigma->get<double>() : 0.0);
+  } else {
+    std::snprintf(summary, sizeof summary,
+                  "run %llu '%s' generation %llu index %llu fitness %.17g episode seed %s",
+                  count("run_id"), text("run").c_str(), count("generation"), count("index"),
+                  fitness->get<double>(), text("episode_seed").c_str());
+  }
   if (!o.out.empty()) {
     if (simloid::Status s = WriteGenomeFile(o.out, genome, summary); !s.ok())
       return Fail(s.error().message);
@@ -345,6 +359,12 @@ int main(int argc, char** argv) {
   auto* best = app.add_subcommand("best", "The best individual of a run");
   best->add_option("RUN", o.run, "Run name or number")->required();
   best->add_flag("--json", o.json, "JSON: {fitness, genome, generation, index}");
+  best->add_option("--generation", o.generation,
+                   "The best of this completed generation (with --mean: the mean it was sampled "
+                   "around)");
+  best->add_flag("--mean", o.mean,
+                 "CMA-ES: the distribution's mean instead of the best individual; under a noisy "
+                 "fitness (randomized worlds) the better estimate of a robust genome");
   best->add_option("--out", o.out, "Write the genome file that `evo-worker eval --genome` reads");
   best->callback([&] { code = Best(o); });
 

@@ -995,8 +995,12 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
     case wire::ControlRequest::BEST:
     case wire::ControlRequest::HISTORY: {
       // Ended runs too: the database, not runs_, knows every run the file holds.
-      auto doc = req.command() == wire::ControlRequest::BEST ? BestDocument(*store_, req.run())
-                                                             : HistoryDocument(*store_, req.run());
+      BestQuery query;
+      query.mean = req.mean();
+      if (req.has_generation()) query.generation = req.generation();
+      auto doc = req.command() == wire::ControlRequest::BEST
+                     ? BestDocument(*store_, req.run(), query)
+                     : HistoryDocument(*store_, req.run());
       if (doc.ok()) {
         r->set_json(DumpJson(*doc, -1));
       } else {

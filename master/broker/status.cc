@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/setup_files.h"
 #include "common/setup_loader.h"
+#include "master/evolution/cma_es.h"
+#include "worker/controllers/genome_layout.h"
 
 namespace simloid::master {
 namespace {
@@ -152,14 +155,88 @@ Result<Json> StatusFromStore(store::Store& store) {
   return StatusDocument(statuses, attached, "db");
 }
 
-Result<Json> BestDocument(store::Store& store, const std::string& run_key) {
+namespace {
+
+// The mean as a genome: the run's stored setup and layout, read as the master reads them, and
+// the state that `generation` was asked from.
+Result<Json> CmaMeanDocument(store::Store& store, const store::RunRecord& run,
+                             std::optional<uint64_t> generation) {
+  const std::string what = "run " + std::to_string(run.id) + " '" + run.name + "'";
+  auto setup = ParseSetupText(run.setup_text, what);
+  if (!setup.ok()) return setup.error();
+  if (setup->evolution().algorithm() != Evolution::CMA_ES)
+    return MakeError(what + " runs the GA, which keeps no distribution mean: --mean needs a "
+                     "CMA-ES run (without --mean: the best individual)");
+  // The files a layout may read (the robot model) come from the database, by hash.
+  for (const std::string& hash : SetupFileRefs(*setup)) {
+    if (HasSetupFile(hash)) continue;
+    auto content = store.File(hash);
+    if (!content.ok()) return content.error();
+    if (Status s = PutSetupFile(hash, *content); !s.ok()) return s.error();
+  }
+  auto layout = GenomeLayoutForSetup(*setup);
+  if (!layout.ok()) return MakeError(what + ": " + layout.error().message);
+  auto generations = store.Generations(run.id);
+  if (!generations.ok()) return generations.error();
+  if (generations->empty()) return MakeError(what + " has no generation yet");
+  const uint64_t g = generation.value_or(generations->back().generation);
+  auto found = std::find_if(generations->begin(), generations->end(),
+                            [&](const store::GenerationRecord& r) { return r.generation == g; });
+  if (found == generations->end())
+    return MakeError(what + " has no generation " + std::to_string(g) + " (generations 0.." +
+                     std::to_string(generations->back().generation) + ")");
+  auto state = store.OptimizerState(run.id, g);
+  if (!state.ok()) return state.error();
+  if (state->empty())
+    return MakeError(what + " generation " + std::to_string(g) + " has no CMA-ES state stored");
+  // The base only seeds a fresh optimizer's mean; the loaded state replaces it.
+  evo::CmaEsOptimizer optimizer(*setup, *layout, std::vector<double>(layout->size(), 0.0));
+  if (Status s = optimizer.LoadState(*state); !s.ok())
+    return MakeError(what + " generation " + std::to_string(g) + ": " + s.error().message);
+  Json v = Json::object();
+  v["run"] = run.name;
+  v["run_id"] = run.id;
+  v["kind"] = "cma_mean";
+  v["genome"] = optimizer.MeanGenome();
+  v["generation"] = g;
+  v["sigma"] = optimizer.state().sigma();
+  return v;
+}
+
+}  // namespace
+
+Result<Json> BestDocument(store::Store& store, const std::string& run_key,
+                          const BestQuery& query) {
   auto run = store.FindRun(run_key);
   if (!run.ok()) return run.error();
-  auto best = store.Best(run->id);
-  if (!best.ok()) return best.error();
-  if (!best->has_value())
-    return MakeError("run '" + run->name + "' has no completed generation yet");
-  const store::BestRecord& b = **best;
+  if (query.mean) return CmaMeanDocument(store, *run, query.generation);
+  std::optional<store::BestRecord> chosen;
+  if (query.generation) {
+    const uint64_t g = *query.generation;
+    auto generations = store.Generations(run->id);
+    if (!generations.ok()) return generations.error();
+    auto found = std::find_if(generations->begin(), generations->end(),
+                              [&](const store::GenerationRecord& r) { return r.generation == g; });
+    if (found == generations->end() || found->state != store::GenerationState::kDone)
+      return MakeError("run '" + run->name + "' has no completed generation " + std::to_string(g));
+    auto individuals = store.Individuals(run->id, g);
+    if (!individuals.ok()) return individuals.error();
+    // Ties: the lowest index, as for the run's best.
+    for (const store::IndividualRecord& i : *individuals) {
+      if (!i.fitness || !std::isfinite(*i.fitness)) continue;
+      if (!chosen || *i.fitness > chosen->fitness)
+        chosen = store::BestRecord{g, i.index, *i.fitness, i.genome, i.episode_seed};
+    }
+    if (!chosen) return MakeError("run '" + run->name + "' generation " + std::to_string(g) +
+                                  " has no scored individual");
+  } else {
+    auto best = store.Best(run->id);
+    if (!best.ok()) return best.error();
+    if (!best->has_value())
+      return MakeError("run '" + run->name + "' has no completed generation yet");
+    chosen = **best;
+  }
+  const store::BestRecord& b = *chosen;
   Json genome = b.genome;
   Json v = Json::object();
   v["run"] = run->name;

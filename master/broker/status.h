@@ -48,11 +48,21 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
 inline constexpr double kAttachedWindowSeconds = 15;
 Result<Json> StatusFromStore(store::Store& store);
 
+// What `evo-ctl best` asks for: by default the best individual of the run's completed
+// generations; with `generation`, the best of that completed generation; with `mean`, the mean
+// of the CMA-ES distribution that generation (default: the newest) was sampled around.
+struct BestQuery {
+  bool mean = false;
+  std::optional<uint64_t> generation;
+};
+
 // `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index",
-// "episode_seed" (decimal string)}; an
-// Error when the run is unknown or has no completed generation yet. Genes survive the JSON
-// round trip bit for bit (shortest round-trip form).
-Result<Json> BestDocument(store::Store& store, const std::string& run_key);
+// "episode_seed" (decimal string)}; with query.mean {"run", "run_id", "kind": "cma_mean",
+// "genome", "generation", "sigma"} and no fitness (the mean itself is never played by the run).
+// An Error when the run is unknown, has no completed generation yet, or (mean) is not CMA-ES.
+// Genes survive the JSON round trip bit for bit (shortest round-trip form).
+Result<Json> BestDocument(store::Store& store, const std::string& run_key,
+                          const BestQuery& query = {});
 
 // `evo-ctl history RUN`: {"run", "run_id", "generations": [{generation, best, mean, min}]} over
 // the completed generations, oldest first.

@@ -424,7 +424,7 @@ evolution {
 )";
 
 struct CmaOutcome {
-  std::string best, history, status;
+  std::string best, history, status, mean, mean_of_0, best_of_3;
 };
 
 CmaOutcome CollectCma(const fs::path& dir, const std::string& db) {
@@ -439,6 +439,16 @@ CmaOutcome CollectCma(const fs::path& dir, const std::string& db) {
   auto status = RunCommand({kCtl, "--db", db, "status", "--json"}, (dir / "cma_status").string());
   EXPECT_EQ(status.code, 0) << status.err;
   o.status = status.out;
+  auto ctl_best = [&](std::vector<std::string> more, const char* log) {
+    std::vector<std::string> args = {kCtl, "--db", db, "best", "cma-it", "--json"};
+    args.insert(args.end(), more.begin(), more.end());
+    auto r = RunCommand(args, (dir / log).string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.out;
+  };
+  o.mean = ctl_best({"--mean"}, "cma_mean");
+  o.mean_of_0 = ctl_best({"--mean", "--generation", "0"}, "cma_mean0");
+  o.best_of_3 = ctl_best({"--generation", "3"}, "cma_best3");
   return o;
 }
 
@@ -464,6 +474,21 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
   ASSERT_TRUE(best_doc.ok()) << ref.best;
   EXPECT_EQ(run.at("best_so_far").get<double>(), best_doc->at("fitness").get<double>());
   EXPECT_LT(run.at("best_fitness").get<double>(), run.at("best_so_far").get<double>());
+  // best --mean: generation 0 was sampled around the init block's genome (all 0 here), the
+  // newest generation around a mean it moved to; neither carries a fitness, as neither was played.
+  auto mean0 = ParseJson(ref.mean_of_0);
+  auto mean = ParseJson(ref.mean);
+  ASSERT_TRUE(mean0.ok() && mean.ok()) << ref.mean_of_0 << ref.mean;
+  EXPECT_EQ(mean0->at("kind").get<std::string>(), "cma_mean");
+  EXPECT_FALSE(mean0->contains("fitness"));
+  for (const Json& g : mean0->at("genome")) EXPECT_EQ(g.get<double>(), 0.0) << ref.mean_of_0;
+  EXPECT_EQ(mean->at("generation").get<uint64_t>(), run.at("generation").get<uint64_t>());
+  EXPECT_NE(mean->at("genome"), mean0->at("genome"));
+  EXPECT_EQ(mean->at("sigma").get<double>(), run.at("sigma").get<double>());
+  // best --generation 3: that generation's best, which the history's row 3 names.
+  auto best3 = ParseJson(ref.best_of_3);
+  ASSERT_TRUE(best3.ok()) << ref.best_of_3;
+  EXPECT_EQ(best3->at("generation").get<uint64_t>(), 3u);
 
   const std::string bind = "tcp://127.0.0.1:" + std::to_string(FreePort());
   auto master = StartMaster(bind, true, kCmaSetup);
@@ -495,6 +520,9 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
   const CmaOutcome o = CollectCma(dir_, db_);
   EXPECT_EQ(o.best, ref.best);
   EXPECT_EQ(o.history, ref.history);
+  EXPECT_EQ(o.mean, ref.mean);
+  EXPECT_EQ(o.mean_of_0, ref.mean_of_0);
+  EXPECT_EQ(o.best_of_3, ref.best_of_3);
 }
 
 TEST_F(EvolutionIT, WorkersAttachAndDetachDuringARun) {
@@ -579,6 +607,26 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
                             (dir_ / "unknown").string());
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.err.find("no-such-run"), std::string::npos) << unknown.err;
+  // --mean and --generation travel to the master; a GA run has no mean, a generation not yet
+  // complete no best, and each says so by name.
+  auto no_mean = RunCommand({kCtl, "--master", endpoint_, "best", "rastrigin-it", "--mean"},
+                            (dir_ / "no_mean").string());
+  EXPECT_EQ(no_mean.code, 2);
+  EXPECT_NE(no_mean.err.find("runs the GA, which keeps no distribution mean"), std::string::npos)
+      << no_mean.err;
+  auto not_yet = RunCommand(
+      {kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "999"},
+      (dir_ / "not_yet").string());
+  EXPECT_EQ(not_yet.code, 2);
+  EXPECT_NE(not_yet.err.find("no completed generation 999"), std::string::npos) << not_yet.err;
+  auto of_0 = RunCommand({kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "0",
+                          "--json"},
+                         (dir_ / "of_0_master").string());
+  auto of_0_db = RunCommand(
+      {kCtl, "--db", db_, "best", "rastrigin-it", "--generation", "0", "--json"},
+      (dir_ / "of_0_db").string());
+  EXPECT_EQ(of_0.code, 0) << of_0.err;
+  EXPECT_EQ(of_0.out, of_0_db.out);
   auto status = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string());
   EXPECT_NE(status.out.find("\"paused\""), std::string::npos) << status.out;
   auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
