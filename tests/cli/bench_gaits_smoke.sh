@@ -24,11 +24,20 @@ done
 for algo in "GA/robust2" "CMA_ES/0.01/robust2"; do
   check=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $8, $9, $10}' "$tmp/table")
   [[ "$check" =~ ^-?[0-9]+\.[0-9]+\ -?[0-9]+\.[0-9]+\ [0-9]+%$ ]] || fail "$algo: no suite check at 100 evaluations: '$check'"
+  fields=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print NF}' "$tmp/table")
+  # CMA-ES adds its last distribution mean's median and no-abort rate; the GA has no mean.
+  case "$algo" in
+    CMA*) [ "$fields" = 12 ] || fail "$algo: $fields fields at 100 evaluations, expected 12 (with the mean's check)"
+          mean_check=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $11, $12}' "$tmp/table")
+          [[ "$mean_check" =~ ^-?[0-9]+\.[0-9]+\ [0-9]+%$ ]] || fail "$algo: no check of the mean: '$mean_check'" ;;
+    *) [ "$fields" = 10 ] || fail "$algo: $fields fields at 100 evaluations, expected 10" ;;
+  esac
   other=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 50 {print NF}' "$tmp/table")
   [ "$other" = 7 ] || fail "$algo: the 50-evaluation row has $other fields, expected 7 (no check below the largest budget)"
 done
 for algo in GA CMA_ES; do
   [ -s "$tmp/runs/a1-sine-n2-$algo-1.db.robustness.json" ] || fail "$algo: no robustness JSON for the best genome"
+  [ "$algo" = GA ] || [ -s "$tmp/runs/a1-sine-n2-$algo-1.db.mean.genome" ] || fail "$algo: no mean genome"
   db="$tmp/runs/a1-sine-n2-$algo-1.db"
   [ -f "$db" ] || fail "$db missing"
   "$build/bin/evo-ctl" --db "$db" export-setup bench --out "$tmp/export-$algo" >/dev/null
