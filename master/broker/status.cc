@@ -157,6 +157,14 @@ Result<Json> StatusFromStore(store::Store& store) {
 
 namespace {
 
+// Generation g of a run's generations, or nullptr.
+const store::GenerationRecord* FindGeneration(const std::vector<store::GenerationRecord>& all,
+                                              uint64_t g) {
+  auto found = std::find_if(all.begin(), all.end(),
+                            [&](const store::GenerationRecord& r) { return r.generation == g; });
+  return found == all.end() ? nullptr : &*found;
+}
+
 // The mean as a genome: the run's stored setup and layout, read as the master reads them, and
 // the state that `generation` was asked from.
 Result<Json> CmaMeanDocument(store::Store& store, const store::RunRecord& run,
@@ -180,9 +188,7 @@ Result<Json> CmaMeanDocument(store::Store& store, const store::RunRecord& run,
   if (!generations.ok()) return generations.error();
   if (generations->empty()) return MakeError(what + " has no generation yet");
   const uint64_t g = generation.value_or(generations->back().generation);
-  auto found = std::find_if(generations->begin(), generations->end(),
-                            [&](const store::GenerationRecord& r) { return r.generation == g; });
-  if (found == generations->end())
+  if (FindGeneration(*generations, g) == nullptr)
     return MakeError(what + " has no generation " + std::to_string(g) + " (generations 0.." +
                      std::to_string(generations->back().generation) + ")");
   auto state = store.OptimizerState(run.id, g);
@@ -215,9 +221,8 @@ Result<Json> BestDocument(store::Store& store, const std::string& run_key,
     const uint64_t g = *query.generation;
     auto generations = store.Generations(run->id);
     if (!generations.ok()) return generations.error();
-    auto found = std::find_if(generations->begin(), generations->end(),
-                              [&](const store::GenerationRecord& r) { return r.generation == g; });
-    if (found == generations->end() || found->state != store::GenerationState::kDone)
+    const store::GenerationRecord* found = FindGeneration(*generations, g);
+    if (found == nullptr || found->state != store::GenerationState::kDone)
       return MakeError("run '" + run->name + "' has no completed generation " + std::to_string(g));
     auto individuals = store.Individuals(run->id, g);
     if (!individuals.ok()) return individuals.error();
