@@ -22,7 +22,8 @@ add_test(NAME cli.evo-worker.controller_says_a_steered_gait_plays_open_loop
           --genome ${CMAKE_SOURCE_DIR}/deploy/gaits/forward-sine-n2-steer.genome --seconds 0.1)
 set_tests_properties(cli.evo-worker.controller_says_a_steered_gait_plays_open_loop PROPERTIES
   PASS_REGULAR_EXPRESSION "reads 0 here, so these are the open-loop targets")
-# scripts/bench-gaits at a toy budget: rows for both algorithms, robust setups stored whole.
+# scripts/bench-gaits at a toy budget: rows for both algorithms, robust setups stored whole, the
+# best, mean and picked genomes checked in the suite, and scripts/pick-gait on bad input.
 add_test(NAME cli.bench_gaits_smoke
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_gaits_smoke.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(cli.bench_gaits_smoke PROPERTIES TIMEOUT 600)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/bench-gaits end to end at a toy budget, both algorithms side by side (--parallel 2) with
-# --robust: the table has a number for every (algorithm, budget) and the robust runs' stored
+# --robust: the table has a number for every (algorithm, budget), the robust runs' stored
 # setups hold the standard suite's ranges and K (the path the README's robust-fitness table is
-# measured on), and the largest budget's rows add the best genome's robustness check.
+# measured on), and a second table checks the best, mean and picked genomes in the suite.
 #   bench_gaits_smoke.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src="$1" build="$2"
@@ -11,7 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "bench_gaits_smoke: $*" >&2; cat "$tmp/table" >&2 || true; exit 1; }
 
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
-  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 50 100 >"$tmp/table"
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 50 100 >"$tmp/table"
 
 for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.01/robust2 100"; do
   algo="${row% *}" budget="${row#* }"
@@ -19,21 +19,34 @@ for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.0
   [ -n "$median" ] || fail "no row for $algo at $budget evaluations"
   [[ "$median" =~ ^-?[0-9]+\.[0-9]+$ ]] || fail "$algo at $budget: median '$median' is not a number"
 done
-# The largest budget's rows carry the best genome's check in the suite's worlds: a median
-# distance, its share of the best fitness and a no-abort percentage.
+# Every budget's row has the same 7 fields; the genomes' checks are a table of their own.
+fields=$(awk '$1 == "a1-sine-n2" && $3 ~ /^[0-9]+$/ && $4 ~ /^-?[0-9]+\./ {print NF}' "$tmp/table" | sort -u)
+[ "$fields" = 7 ] || fail "budget rows have '$fields' fields, expected 7"
+# The second table: best claims the run's best and the picked genome its validation median, each
+# with a suite median, its share of the claim and a no-abort percentage; the CMA-ES mean claims
+# nothing; the GA has no mean.
+check_row() {  # ALGORITHM GENOME: prints claimed suite_q50 kept no_abort
+  awk -v a="$1" -v g="$2" '$1 == "a1-sine-n2" && $2 == a && $3 == g {print $4, $5, $6, $7}' "$tmp/table"
+}
+number='-?[0-9]+\.[0-9]+'
 for algo in "GA/robust2" "CMA_ES/0.01/robust2"; do
-  check=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $8, $9, $10}' "$tmp/table")
-  [[ "$check" =~ ^-?[0-9]+\.[0-9]+\ -?[0-9]+\.[0-9]+\ [0-9]+%$ ]] || fail "$algo: no suite check at 100 evaluations: '$check'"
-  fields=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print NF}' "$tmp/table")
-  # CMA-ES adds its last distribution mean's median and no-abort rate; the GA has no mean.
-  case "$algo" in
-    CMA*) [ "$fields" = 12 ] || fail "$algo: $fields fields at 100 evaluations, expected 12 (with the mean's check)"
-          mean_check=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $11, $12}' "$tmp/table")
-          [[ "$mean_check" =~ ^-?[0-9]+\.[0-9]+\ [0-9]+%$ ]] || fail "$algo: no check of the mean: '$mean_check'" ;;
-    *) [ "$fields" = 10 ] || fail "$algo: $fields fields at 100 evaluations, expected 10" ;;
-  esac
-  other=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 50 {print NF}' "$tmp/table")
-  [ "$other" = 7 ] || fail "$algo: the 50-evaluation row has $other fields, expected 7 (no check below the largest budget)"
+  for genome in best picked; do
+    row=$(check_row "$algo" "$genome")
+    [[ "$row" =~ ^$number\ $number\ $number\ [0-9]+%$ ]] || fail "$algo: no check of its $genome genome: '$row'"
+  done
+  best_claim=$(check_row "$algo" best | cut -d' ' -f1)
+  table_best=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $4}' "$tmp/table")
+  [ "$best_claim" = "$table_best" ] || fail "$algo: best claims $best_claim, the 100-evaluation row says $table_best"
+done
+mean_row=$(check_row "CMA_ES/0.01/robust2" mean)
+[[ "$mean_row" =~ ^-\ $number\ -\ [0-9]+%$ ]] || fail "no check of the CMA-ES mean: '$mean_row'"
+[ -z "$(check_row "GA/robust2" mean)" ] || fail "the GA has a mean row"
+# The picked genome names its source and what it scored in the validation worlds.
+for algo in GA CMA_ES; do
+  picked="$tmp/runs/a1-sine-n2-$algo-1.db.picked.genome"
+  grep -q "^# Picked by scripts/pick-gait from run 'bench'" "$picked" || fail "$algo: $picked has no pick-gait header"
+  "$build/bin/evo-worker" eval --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 \
+    --genome "$picked" >/dev/null || fail "$algo: evo-worker eval refuses the picked genome"
 done
 for algo in GA CMA_ES; do
   [ -s "$tmp/runs/a1-sine-n2-$algo-1.db.robustness.json" ] || fail "$algo: no robustness JSON for the best genome"
@@ -48,9 +61,23 @@ for algo in GA CMA_ES; do
   grep -q "randomize_episodes: true" "$setup" || fail "$algo: stored setup keeps the same worlds"
   if grep -q "randomization_suite" "$setup"; then fail "$algo: stored setup still names the suite file"; fi
 done
+# pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
+db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
+said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
+  local expected="$1" rc=0; shift
+  SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" "$@" --out "$tmp/never.genome" >/dev/null 2>"$tmp/err" || rc=$?
+  [ "$rc" = 2 ] || fail "pick-gait $*: exit $rc, expected 2"
+  grep -qF -- "$expected" "$tmp/err" || fail "pick-gait $*: said '$(cat "$tmp/err")', expected '$expected'"
+  [ ! -e "$tmp/never.genome" ] || fail "pick-gait $*: wrote a genome"
+}
+said "holds no run 'nosuch'" --db "$db" --run nosuch --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
+said "no completed generation within 10 evaluations" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --up-to-evaluations 10
+said "--db $tmp/none.db: no such file" --db "$tmp/none.db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
+said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
-  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 50 100 >"$tmp/again"
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 50 100 >"$tmp/again"
 cmp -s "$tmp/table" "$tmp/again" || { diff "$tmp/table" "$tmp/again" >&2; fail "a second invocation changed the table"; }
 for algo in GA CMA_ES; do
   runs=$("$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-$algo-1.db" status | grep -c ' bench ')
