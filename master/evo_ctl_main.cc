@@ -4,6 +4,7 @@
 // the file (meta.endpoint).
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <fstream>
@@ -202,6 +203,19 @@ int Best(const Options& o) {
                   "run %llu '%s' generation %llu index %llu fitness %.17g episode seed %s",
                   count("run_id"), text("run").c_str(), count("generation"), count("index"),
                   fitness->get<double>(), text("episode_seed").c_str());
+  }
+  const Json* noisy = Member(*doc, "noisy_fitness");
+  const bool luckiest_draw = !o.mean && noisy && noisy->is_boolean() && noisy->get<bool>();
+  if (luckiest_draw) {
+    const size_t used = std::strlen(summary);
+    std::snprintf(summary + used, sizeof summary - used,
+                  "; scored in worlds drawn anew each generation, so the luckiest draw");
+    std::fprintf(stderr,
+                 "note: run '%s' draws new worlds each generation (evolution.randomize_episodes), "
+                 "so its best is the luckiest draw over them, not what it walks. Before deploying, "
+                 "play the candidates in worlds of their own: scripts/pick-gait --db DB --run %s "
+                 "--setup SETUP (or best --mean, CMA-ES's own estimate).\n",
+                 text("run").c_str(), text("run").c_str());
   }
   if (!o.out.empty()) {
     if (simloid::Status s = WriteGenomeFile(o.out, genome, summary); !s.ok())

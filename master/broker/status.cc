@@ -255,6 +255,12 @@ Result<Json> BestDocument(store::Store& store, const std::string& run_key,
   // string as `evo-worker eval --json` and replay files print, so one can be passed to
   // --episode-seed as it is.
   v["episode_seed"] = std::to_string(b.episode_seed);
+  // Fitnesses from worlds drawn anew each generation are compared across draws, so this best is
+  // the luckiest of them (the steered 25 s runs' best claims 4.56 m and walks 0.89 m in the
+  // suite). Readers warn before anyone deploys it. A stored setup that no longer parses is
+  // reported by the commands that need it; here it only leaves the flag false.
+  auto setup = ParseSetupText(run->setup_text, "run " + std::to_string(run->id));
+  v["noisy_fitness"] = setup.ok() && setup->evolution().randomize_episodes();
   return v;
 }
 

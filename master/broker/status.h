@@ -57,7 +57,8 @@ struct BestQuery {
 };
 
 // `evo-ctl best RUN`: {"run", "run_id", "fitness", "genome" (array), "generation", "index",
-// "episode_seed" (decimal string)}; with query.mean {"run", "run_id", "kind": "cma_mean",
+// "episode_seed" (decimal string), "noisy_fitness" (the run draws new worlds each generation,
+// so its best is the luckiest draw)}; with query.mean {"run", "run_id", "kind": "cma_mean",
 // "genome", "generation", "sigma"} and no fitness (the mean itself is never played by the run).
 // An Error when the run is unknown, has no completed generation yet, or (mean) is not CMA-ES.
 // Genes survive the JSON round trip bit for bit (shortest round-trip form).

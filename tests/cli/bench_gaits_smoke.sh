@@ -61,6 +61,13 @@ for algo in GA CMA_ES; do
   grep -q "randomize_episodes: true" "$setup" || fail "$algo: stored setup keeps the same worlds"
   if grep -q "randomization_suite" "$setup"; then fail "$algo: stored setup still names the suite file"; fi
 done
+# A robust run's best is the luckiest draw over worlds: evo-ctl best says so and points to
+# pick-gait, on stderr and in the genome file's header.
+"$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-GA-1.db" best bench --out "$tmp/best.genome" \
+  >/dev/null 2>"$tmp/best.err" || fail "evo-ctl best failed: $(cat "$tmp/best.err")"
+grep -q "so its best is the luckiest draw over them.*scripts/pick-gait" "$tmp/best.err" ||
+  fail "evo-ctl best on a robust run gave no luckiest-draw note: '$(cat "$tmp/best.err")'"
+head -1 "$tmp/best.genome" | grep -q "so the luckiest draw$" || fail "the best genome's header does not say it is the luckiest draw"
 # pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
 db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr

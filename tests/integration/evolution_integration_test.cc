@@ -431,6 +431,9 @@ CmaOutcome CollectCma(const fs::path& dir, const std::string& db) {
   CmaOutcome o;
   auto best = RunCommand({kCtl, "--db", db, "best", "cma-it", "--json"}, (dir / "cma_best").string());
   EXPECT_EQ(best.code, 0) << best.err;
+  // One fixed world per genome: its best is a fair figure, so no luckiest-draw note.
+  EXPECT_NE(best.out.find("\"noisy_fitness\": false"), std::string::npos) << best.out;
+  EXPECT_EQ(best.err.find("luckiest draw"), std::string::npos) << best.err;
   o.best = best.out;
   auto history = RunCommand({kCtl, "--db", db, "history", "cma-it", "--csv"},
                             (dir / "cma_history").string());
