@@ -81,6 +81,9 @@ said "holds no run 'nosuch'" --db "$db" --run nosuch --setup "$src/deploy/setups
 said "no completed generation within 10 evaluations" --db "$db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --up-to-evaluations 10
 said "--db $tmp/none.db: no such file" --db "$tmp/none.db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
+said "--seed 1 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 1
+said "--seed 7 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
+  --set seed=7 --seed 7
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
