@@ -62,6 +62,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   auto setup = ParseSetupText(r.setup_text, "run " + std::to_string(r.id));
   if (setup.ok()) {
     const Evolution& e = setup->evolution();
+    s.noisy_fitness = e.randomize_episodes();
     s.max_generations = e.max_generations();
     s.population = e.population();
     // Episodes per generation: the padding, or everyone when survivors are re-evaluated.
@@ -108,6 +109,7 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
     v["duplicates"] = r.duplicates;
     v["evals_per_second"] = r.evals_per_second;
     v["seconds_to_limit"] = Optional(r.seconds_to_limit);
+    v["noisy_fitness"] = r.noisy_fitness;
     v["algorithm"] = r.algorithm;
     v["sigma"] = Optional(r.sigma);
     v["restarts"] = static_cast<uint64_t>(r.restarts);
@@ -311,6 +313,10 @@ std::string FormatStatus(const Json& doc) {
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;
+      if (const Json* noisy = Member(r, "noisy_fitness"); noisy && noisy->is_boolean() && noisy->get<bool>()) {
+        out += "     best: the luckiest draw over worlds drawn anew each generation, not what it "
+               "walks (scripts/pick-gait picks a genome to deploy)\n";
+      }
       if (const std::string error = Str(Member(r, "error")); !error.empty() && error != "-") {
         out += "     paused by failures: " + error + "\n     (evo-ctl resume " +
                Num(Member(r, "id"), "%.0f") + " retries once the cause is fixed)\n";

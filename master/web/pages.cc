@@ -259,7 +259,12 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   kv("population", std::to_string(s.population));
   kv("best fitness", "<span class=\"mono\">" + Opt(r.best_so_far, 6) +
                          "</span> (the run's best; the last completed generation's: " +
-                         Opt(r.best_fitness, 6) + ")");
+                         Opt(r.best_fitness, 6) + ")" +
+                         (s.noisy_fitness
+                              ? "<br><span class=\"dim\" id=\"noisy-best\">The luckiest draw over worlds "
+                                "drawn anew each generation, not what it walks: pick a genome to "
+                                "deploy with scripts/pick-gait.</span>"
+                              : ""));
   kv("mean fitness", "<span class=\"mono\">" + Opt(r.mean_fitness, 6) + "</span>");
   kv("evaluations", std::to_string(r.evaluations) + " (" + std::to_string(r.duplicates) +
                         " duplicate, " + std::to_string(r.stale) + " stale results dropped)");

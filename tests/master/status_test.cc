@@ -51,5 +51,20 @@ TEST(RunStatus, TextTableShowsTheBestSoFar) {
   EXPECT_EQ(text.find("0.196"), std::string::npos) << text;
 }
 
+// With new worlds each generation the best so far is the luckiest draw: status says so under
+// that run and in its JSON, and says nothing of the kind for a run that keeps its worlds.
+TEST(RunStatus, NoisyRunsBestIsCalledTheLuckiestDraw) {
+  const RunStatus noisy = RunStatusFromRecord(
+      Running("population: 50 selection: 15 randomize_episodes: true", 3, 200, 1));
+  const RunStatus fixed = RunStatusFromRecord(Running("population: 50 selection: 15", 3, 100, 1));
+  EXPECT_TRUE(noisy.noisy_fitness);
+  EXPECT_FALSE(fixed.noisy_fitness);
+  const Json doc = StatusDocument({noisy}, {}, "test");
+  EXPECT_EQ(doc["runs"][0]["noisy_fitness"], true);
+  EXPECT_NE(FormatStatus(doc).find("luckiest draw"), std::string::npos) << FormatStatus(doc);
+  const std::string fixed_text = FormatStatus(StatusDocument({fixed}, {}, "test"));
+  EXPECT_EQ(fixed_text.find("luckiest"), std::string::npos) << fixed_text;
+}
+
 }  // namespace
 }  // namespace simloid::master

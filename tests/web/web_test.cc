@@ -73,8 +73,11 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
   for (int k = 0; k < runs; ++k) {
     store::RunRecord run;
     run.name = "run-" + std::to_string(k);
-    run.setup_text = SetupToText(*setup);
-    run.setup_hash = SetupHash(*setup);
+    Setup run_setup = *setup;
+    // The third run draws new worlds each generation, so its best is the luckiest draw.
+    if (k == 2) run_setup.mutable_evolution()->set_randomize_episodes(true);
+    run.setup_text = SetupToText(run_setup);
+    run.setup_hash = SetupHash(run_setup);
     run.generation = generations;
     run.state = store::RunState::kFinished;
     auto id = (*s)->AddRun(run);
@@ -126,6 +129,9 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
   // The run's best is the best generation's (0.1 * 11), not the last one's stored aggregate.
   EXPECT_NE(run.body.find("<span class=\"mono\">1.100000</span> (the run's best"), std::string::npos);
   EXPECT_EQ(RunPage(**s, "1", false, ctx, false).body.find("run-error"), std::string::npos);
+  EXPECT_EQ(run.body.find("id=\"noisy-best\""), std::string::npos) << "run 2 keeps its worlds";
+  EXPECT_NE(RunPage(**s, "3", false, ctx, false).body.find("id=\"noisy-best\">The luckiest draw"),
+            std::string::npos);
   Response ind = IndividualPage(**s, "2", 11, 3, ctx);
   EXPECT_EQ(ind.status, 200);
   EXPECT_NE(ind.body.find("data-src=\"/api/replay/2/11/3\""), std::string::npos);
