@@ -42,6 +42,21 @@ std::string Duration(const Json* v) {
 
 }  // namespace
 
+namespace {
+
+// Whether a genome's fitness depends on the generation that played it: new episode seeds each
+// generation, and something that the seed draws (randomized worlds, or a rough floor laid out
+// from the episode's seed). Then a run's best compares fitnesses from different worlds and is
+// the luckiest of them; with a flat, fixed world the new seeds change nothing.
+bool FitnessVariesByGeneration(const Setup& setup) {
+  const Floor& floor = setup.simulation().floor();
+  return setup.evolution().randomize_episodes() &&
+         (setup.randomization().ByteSizeLong() > 0 ||
+          (floor.type() == Floor::ROUGH && floor.rough_seed() == 0));
+}
+
+}  // namespace
+
 RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   RunStatus s;
   s.id = r.id;
@@ -62,7 +77,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   auto setup = ParseSetupText(r.setup_text, "run " + std::to_string(r.id));
   if (setup.ok()) {
     const Evolution& e = setup->evolution();
-    s.noisy_fitness = e.randomize_episodes();
+    s.noisy_fitness = FitnessVariesByGeneration(*setup);
     s.max_generations = e.max_generations();
     s.population = e.population();
     // Episodes per generation: the padding, or everyone when survivors are re-evaluated.
@@ -257,12 +272,9 @@ Result<Json> BestDocument(store::Store& store, const std::string& run_key,
   // string as `evo-worker eval --json` and replay files print, so one can be passed to
   // --episode-seed as it is.
   v["episode_seed"] = std::to_string(b.episode_seed);
-  // Fitnesses from worlds drawn anew each generation are compared across draws, so this best is
-  // the luckiest of them (the steered 25 s runs' best claims 4.56 m and walks 0.89 m in the
-  // suite). Readers warn before anyone deploys it. A stored setup that no longer parses is
-  // reported by the commands that need it; here it only leaves the flag false.
-  auto setup = ParseSetupText(run->setup_text, "run " + std::to_string(run->id));
-  v["noisy_fitness"] = setup.ok() && setup->evolution().randomize_episodes();
+  // The luckiest draw when worlds change each generation (the steered 25 s runs' best claims
+  // 4.56 m and walks 0.89 m in the suite): readers warn before anyone deploys it.
+  v["noisy_fitness"] = RunStatusFromRecord(*run).noisy_fitness;
   return v;
 }
 

@@ -25,8 +25,9 @@ struct RunStatus {
   std::string algorithm = "GA";
   std::optional<double> sigma;  // CMA-ES step size (normalized units); none for the GA
   uint32_t restarts = 0;
-  // New worlds each generation (evolution.randomize_episodes): best_so_far is then the maximum
-  // over draws of different worlds, the luckiest, not what the genome walks.
+  // New worlds each generation (evolution.randomize_episodes with randomized worlds or a rough
+  // floor from the episode seed): best_so_far is then the maximum over draws of different
+  // worlds, the luckiest, not what the genome walks. False when the stored setup does not parse.
   bool noisy_fitness = false;
 };
 

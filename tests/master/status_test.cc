@@ -6,11 +6,11 @@ namespace simloid::master {
 namespace {
 
 store::RunRecord Running(const std::string& evolution, uint64_t generation, uint64_t evaluations,
-                         double evals_per_second) {
+                         double evals_per_second, const std::string& more_setup = "") {
   store::RunRecord r;
   r.name = "r";
   r.setup_text = "name: \"r\" controller { type: \"sine\" } task { type: \"sphere\" } evolution { " +
-                 evolution + " }";
+                 evolution + " } " + more_setup;
   r.generation = generation;
   r.evaluations = evaluations;
   r.evals_per_second = evals_per_second;
@@ -52,13 +52,27 @@ TEST(RunStatus, TextTableShowsTheBestSoFar) {
 }
 
 // With new worlds each generation the best so far is the luckiest draw: status says so under
-// that run and in its JSON, and says nothing of the kind for a run that keeps its worlds.
+// that run and in its JSON, and says nothing of the kind for a run that keeps its worlds. New
+// seeds alone change nothing on a flat floor without randomized ranges; a rough floor laid out
+// from the episode's seed is a new world each generation.
 TEST(RunStatus, NoisyRunsBestIsCalledTheLuckiestDraw) {
+  const std::string ga = "population: 50 selection: 15";
+  const std::string redrawn = ga + " randomize_episodes: true";
   const RunStatus noisy = RunStatusFromRecord(
-      Running("population: 50 selection: 15 randomize_episodes: true", 3, 200, 1));
-  const RunStatus fixed = RunStatusFromRecord(Running("population: 50 selection: 15", 3, 100, 1));
+      Running(redrawn, 3, 200, 1, "randomization { floor_mu { min: 0.6 max: 1.0 } }"));
+  const RunStatus fixed = RunStatusFromRecord(
+      Running(ga, 3, 100, 1, "randomization { floor_mu { min: 0.6 max: 1.0 } }"));
   EXPECT_TRUE(noisy.noisy_fitness);
-  EXPECT_FALSE(fixed.noisy_fitness);
+  EXPECT_FALSE(fixed.noisy_fitness) << "the same worlds every generation";
+  EXPECT_FALSE(RunStatusFromRecord(Running(redrawn, 3, 200, 1)).noisy_fitness)
+      << "new seeds, but nothing that a seed draws";
+  EXPECT_TRUE(RunStatusFromRecord(Running(redrawn, 3, 200, 1,
+                                          "simulation { floor { type: ROUGH rough_seed: 0 } }"))
+                  .noisy_fitness);
+  EXPECT_FALSE(RunStatusFromRecord(Running(redrawn, 3, 200, 1,
+                                           "simulation { floor { type: ROUGH rough_seed: 5 } }"))
+                   .noisy_fitness)
+      << "a rough floor with its own seed stays the same";
   const Json doc = StatusDocument({noisy}, {}, "test");
   EXPECT_EQ(doc["runs"][0]["noisy_fitness"], true);
   EXPECT_NE(FormatStatus(doc).find("luckiest draw"), std::string::npos) << FormatStatus(doc);

@@ -75,7 +75,11 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
     run.name = "run-" + std::to_string(k);
     Setup run_setup = *setup;
     // The third run draws new worlds each generation, so its best is the luckiest draw.
-    if (k == 2) run_setup.mutable_evolution()->set_randomize_episodes(true);
+    if (k == 2) {
+      run_setup.mutable_evolution()->set_randomize_episodes(true);
+      run_setup.mutable_randomization()->mutable_floor_mu()->set_min(0.6);
+      run_setup.mutable_randomization()->mutable_floor_mu()->set_max(1.0);
+    }
     run.setup_text = SetupToText(run_setup);
     run.setup_hash = SetupHash(run_setup);
     run.generation = generations;
