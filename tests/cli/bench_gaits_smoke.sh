@@ -68,6 +68,34 @@ done
 grep -q "so its best is the luckiest draw over them.*scripts/pick-gait" "$tmp/best.err" ||
   fail "evo-ctl best on a robust run gave no luckiest-draw note: '$(cat "$tmp/best.err")'"
 head -1 "$tmp/best.genome" | grep -q "so the luckiest draw$" || fail "the best genome's header does not say it is the luckiest draw"
+# pick-gait itself: it keeps the candidate with the highest median, writes that candidate's genes
+# bit for bit, its claim replays in the validation worlds, and with a budget it picks from the
+# generations within it.
+cma_db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
+SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" --db "$cma_db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 --generations 3 --every 2 \
+  --worlds 3 --up-to-evaluations 84 --out "$tmp/pick.genome" >"$tmp/pick.out" 2>"$tmp/pick.err" ||
+  fail "pick-gait failed: $(cat "$tmp/pick.err")"
+read -r _ kind generation claim _ episodes < <(tail -1 "$tmp/pick.out")
+candidates=$(awk '$1 == "mean" || $1 == "best"' "$tmp/pick.out")
+[ "$(echo "$candidates" | wc -l)" = 6 ] || fail "pick-gait: expected 6 candidates (3 generations, mean and best): $candidates"
+[ "$episodes" = 18 ] || fail "pick-gait: validation cost $episodes episodes, expected 6 x 3"
+highest=$(echo "$candidates" | awk '{ print $3 }' | sort -g | tail -1)
+[ "$(printf %.3f "$claim")" = "$highest" ] || fail "pick-gait kept $claim, the highest median is $highest"
+within=$(awk -F, 'NR > 1 { e += $6; if (e <= 84) g = $1 } END { print g }' "$cma_db.csv")
+first=$(echo "$candidates" | awk '{ print $2 }' | sort -n | tail -1)
+[ "$first" = "$within" ] || fail "pick-gait started at generation $first, the newest within 84 evaluations is $within"
+mean_flag=()
+[ "$kind" = mean ] && mean_flag=(--mean)
+"$build/bin/evo-ctl" --db "$cma_db" best bench "${mean_flag[@]}" --generation "$generation" \
+  --out "$tmp/candidate.genome" >/dev/null 2>&1
+cmp -s <(grep -v '^#' "$tmp/pick.genome") <(grep -v '^#' "$tmp/candidate.genome") ||
+  fail "the picked genome's genes are not $kind of generation $generation's"
+replayed=$("$build/bin/evo-worker" robustness --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
+  --set task.episode_seconds=1.2 --set seed=4242 --genome "$tmp/pick.genome" \
+  --suite "$src/deploy/suites/standard.pbtxt" --trials 3 --json |
+  python3 -c 'import json, sys; print("%.17g" % json.load(sys.stdin)["q50"])')
+[ "$replayed" = "$claim" ] || fail "the pick claims $claim, its validation worlds replay $replayed"
 # pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
 db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
