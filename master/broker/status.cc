@@ -95,6 +95,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
     // A CMA-ES budget usually ends the run long before its generation limit (100,000 in the
     // shipped setups would read "17 days").
     const uint64_t budget = e.algorithm() == Evolution::CMA_ES ? e.cma_es().max_evaluations() : 0;
+    s.max_evaluations = budget;
     if (r.live() && r.evals_per_second > 0 && budget > 0) {
       const double left = budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
       const double seconds = left / r.evals_per_second;
@@ -102,6 +103,21 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
     }
   }
   return s;
+}
+
+Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t evaluations,
+                        uint64_t max_evaluations, uint64_t population) {
+  Progress p{std::to_string(generation), std::to_string(evaluations)};
+  // Before its first generation a CMA-ES run's lambda is unknown (population 0); its budget is
+  // then taken to come first, as it nearly always does.
+  const bool budget_ends_first =
+      max_evaluations > 0 &&
+      (population == 0 || max_generations == 0 ||
+       static_cast<double>(max_generations) * static_cast<double>(population) >
+           static_cast<double>(max_evaluations));
+  if (max_evaluations > 0) p.evaluations += "/" + std::to_string(max_evaluations);
+  if (!budget_ends_first && max_generations > 0) p.generation += "/" + std::to_string(max_generations);
+  return p;
 }
 
 Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<WorkerStatus>& workers,
@@ -121,6 +137,7 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
     v["best_so_far"] = Optional(r.best_so_far);
     v["mean_fitness"] = Optional(r.mean_fitness);
     v["evaluations"] = r.evaluations;
+    v["max_evaluations"] = r.max_evaluations;
     v["duplicates"] = r.duplicates;
     v["evals_per_second"] = r.evals_per_second;
     v["seconds_to_limit"] = Optional(r.seconds_to_limit);
@@ -315,13 +332,18 @@ std::string FormatStatus(const Json& doc) {
   out += line;
   if (const Json* runs = Member(doc, "runs"); runs && runs->is_array()) {
     for (const Json& r : *runs) {
-      const std::string gen =
-          Num(Member(r, "generation"), "%.0f") + "/" + Num(Member(r, "max_generations"), "%.0f");
+      auto number = [&](const char* key) {
+        const Json* v = Member(r, key);
+        return v && v->is_number() ? static_cast<uint64_t>(v->get<double>()) : uint64_t{0};
+      };
+      const Progress progress =
+          FormatProgress(number("generation"), number("max_generations"), number("evaluations"),
+                         number("max_evaluations"), number("population"));
       std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n",
                     Num(Member(r, "id"), "%.0f").c_str(), Str(Member(r, "name")).c_str(),
-                    Str(Member(r, "state")).c_str(), gen.c_str(),
+                    Str(Member(r, "state")).c_str(), progress.generation.c_str(),
                     Num(Member(r, "best_so_far")).c_str(), Num(Member(r, "mean_fitness")).c_str(),
-                    Num(Member(r, "evaluations"), "%.0f").c_str(),
+                    progress.evaluations.c_str(),
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;

@@ -20,6 +20,8 @@ struct RunStatus {
   std::optional<double> best_fitness, mean_fitness;  // of the last completed generation
   std::optional<double> best_so_far;                 // of every completed generation
   uint64_t evaluations = 0, duplicates = 0;
+  // CMA-ES's evaluation budget (cma_es.max_evaluations); 0 when the run has none.
+  uint64_t max_evaluations = 0;
   double evals_per_second = 0;
   std::optional<double> seconds_to_limit;  // at the current rate; none when ended or unknown
   std::string algorithm = "GA";
@@ -38,6 +40,16 @@ struct WorkerStatus {
   double evals_per_second = 0;
   double last_contact_seconds = 0;
 };
+
+// The limit that ends a run is the one shown beside its progress: "G/M" generations, or "G"
+// where an evaluation budget ends it first ("E/B" evaluations), since a CMA-ES budget ends
+// a run long before a generation limit such as the shipped setups' 100,000, which would read
+// as barely begun. One rule for the text table and the web pages.
+struct Progress {
+  std::string generation, evaluations;
+};
+Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t evaluations,
+                        uint64_t max_evaluations, uint64_t population);
 
 // From a runs row (its setup text gives the limits); cheap: no scan of generations.
 RunStatus RunStatusFromRecord(const store::RunRecord& record);

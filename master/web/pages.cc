@@ -184,14 +184,15 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
       "<th class=\"num\">evals/s</th><th>started</th><th>setup</th></tr></thead><tbody>";
   for (const store::RunRecord& r : *runs) {
     const master::RunStatus s = master::RunStatusFromRecord(r);
+    const master::Progress progress = master::FormatProgress(
+        r.generation, s.max_generations, r.evaluations, s.max_evaluations, s.population);
     t += "<tr class=\"run\" data-run=\"" + std::to_string(r.id) + "\"><td class=\"num\">" +
          std::to_string(r.id) + "</td><td><a href=\"" + RunHref(r) + "\">" + Escape(r.name) +
          "</a></td><td>" + StateBadge(r.state) +
          (r.stop_reason.empty() ? "" : " <span class=\"dim\">" + Escape(r.stop_reason) + "</span>") +
-         "</td><td class=\"num\">" + std::to_string(r.generation) +
-         (s.max_generations ? " / " + std::to_string(s.max_generations) : "") +
+         "</td><td class=\"num\">" + progress.generation +
          "</td><td class=\"num\">" + Opt(r.best_so_far) + "</td><td class=\"num\">" +
-         Opt(r.mean_fitness) + "</td><td class=\"num\">" + std::to_string(r.evaluations) +
+         Opt(r.mean_fitness) + "</td><td class=\"num\">" + progress.evaluations +
          "</td><td class=\"num\">" + Fixed(r.evals_per_second, 1) + "</td><td>" +
          When(r.created_at) + "</td><td class=\"mono dim\">" + Escape(r.setup_hash.substr(0, 10)) +
          "</td></tr>";
@@ -266,10 +267,13 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
                                 "deploy with scripts/pick-gait.</span>"
                               : ""));
   kv("mean fitness", "<span class=\"mono\">" + Opt(r.mean_fitness, 6) + "</span>");
-  kv("evaluations", std::to_string(r.evaluations) + " (" + std::to_string(r.duplicates) +
-                        " duplicate, " + std::to_string(r.stale) + " stale results dropped)");
+  kv("evaluations", std::to_string(r.evaluations) +
+                        (s.max_evaluations ? " of a budget of " + std::to_string(s.max_evaluations) : "") +
+                        " (" + std::to_string(r.duplicates) + " duplicate, " +
+                        std::to_string(r.stale) + " stale results dropped)");
   kv("evaluations/s", Fixed(r.evals_per_second, 2));
-  if (s.seconds_to_limit) kv("time to the generation limit", "about " + Duration(*s.seconds_to_limit));
+  // seconds_to_limit is to whichever limit comes first, the generations or the budget.
+  if (s.seconds_to_limit) kv("time to the limit", "about " + Duration(*s.seconds_to_limit));
   kv("started", When(r.created_at));
   if (r.finished_at) kv("ended", When(*r.finished_at) + " after " + Duration(*r.finished_at - r.created_at));
   kv("run seed", std::to_string(r.seed));

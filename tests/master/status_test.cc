@@ -40,6 +40,34 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
   EXPECT_EQ(*s.seconds_to_limit, 0);
 }
 
+// The text table shows the limit that ends the run: a CMA-ES budget ("1000/3000" evaluations)
+// rather than a generation limit of 100,000 it will never reach; without a budget, the
+// generation limit as before, and a budget that a small generation limit beats is still shown.
+TEST(RunStatus, TextTableShowsTheLimitThatEndsTheRun) {
+  const std::string cma = "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
+                          "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  const RunStatus budgeted = RunStatusFromRecord(Running(cma, 99, 1000, 4));
+  EXPECT_EQ(budgeted.max_evaluations, 3000u);
+  const Json doc = StatusDocument({budgeted}, {}, "test");
+  EXPECT_EQ(doc["runs"][0]["max_evaluations"], 3000);
+  std::string text = FormatStatus(doc);
+  EXPECT_NE(text.find(" 99 "), std::string::npos) << text;
+  EXPECT_EQ(text.find("/100000"), std::string::npos) << text;
+  EXPECT_NE(text.find("1000/3000"), std::string::npos) << text;
+
+  text = FormatStatus(StatusDocument(
+      {RunStatusFromRecord(Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5))},
+      {}, "test"));
+  EXPECT_NE(text.find("10/60"), std::string::npos) << text;
+  EXPECT_EQ(text.find("350/"), std::string::npos) << text;
+
+  const std::string short_cma = "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
+                                "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  text = FormatStatus(StatusDocument({RunStatusFromRecord(Running(short_cma, 9, 100, 4))}, {}, "test"));
+  EXPECT_NE(text.find("9/20"), std::string::npos) << text;
+  EXPECT_NE(text.find("100/3000"), std::string::npos) << text;
+}
+
 // The text table's "best" is the run's best so far, not the last generation's (which CMA-ES
 // lets fall): 0.318 must show, 0.196 must not.
 TEST(RunStatus, TextTableShowsTheBestSoFar) {

@@ -124,11 +124,15 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
   Response runs = RunsPage(**s, ctx, false);
   EXPECT_EQ(runs.status, 200);
   EXPECT_EQ(Count(runs.body, "<tr class=\"run\""), 3);
+  // demo.pbtxt's CMA-ES budget of 1,500 evaluations ends its runs, not its 100,000 generations.
+  EXPECT_EQ(Count(runs.body, "<td class=\"num\">0/1500</td>"), 3) << runs.body;
+  EXPECT_EQ(runs.body.find("/ 100000"), std::string::npos);
   Response run = RunPage(**s, "2", false, ctx, false);
   EXPECT_EQ(run.status, 200);
   EXPECT_NE(run.body.find("data-series=\"best\" data-points=\"12\""), std::string::npos);
   EXPECT_NE(run.body.find("data-event=\"parameter change"), std::string::npos) << "event marked";
   EXPECT_NE(run.body.find("id=\"setup\""), std::string::npos);
+  EXPECT_NE(run.body.find("0 of a budget of 1500"), std::string::npos);
   EXPECT_NE(run.body.find("id=\"run-error\">w/7: episode &lt;failed&gt;</span>"), std::string::npos);
   // The run's best is the best generation's (0.1 * 11), not the last one's stored aggregate.
   EXPECT_NE(run.body.find("<span class=\"mono\">1.100000</span> (the run's best"), std::string::npos);
