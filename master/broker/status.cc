@@ -78,6 +78,7 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   if (setup.ok()) {
     const Evolution& e = setup->evolution();
     s.noisy_fitness = FitnessVariesByGeneration(*setup);
+    s.episodes_per_evaluation = std::max<uint32_t>(1, setup->evaluation().episodes());
     s.max_generations = e.max_generations();
     s.population = e.population();
     // Episodes per generation: the padding, or everyone when survivors are re-evaluated.
@@ -138,6 +139,7 @@ Json StatusDocument(const std::vector<RunStatus>& runs, const std::vector<Worker
     v["mean_fitness"] = Optional(r.mean_fitness);
     v["evaluations"] = r.evaluations;
     v["max_evaluations"] = r.max_evaluations;
+    v["episodes_per_evaluation"] = static_cast<uint64_t>(r.episodes_per_evaluation);
     v["duplicates"] = r.duplicates;
     v["evals_per_second"] = r.evals_per_second;
     v["seconds_to_limit"] = Optional(r.seconds_to_limit);

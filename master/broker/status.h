@@ -22,6 +22,8 @@ struct RunStatus {
   uint64_t evaluations = 0, duplicates = 0;
   // CMA-ES's evaluation budget (cma_es.max_evaluations); 0 when the run has none.
   uint64_t max_evaluations = 0;
+  // evaluation.episodes: each evaluation is that many episodes (K worlds, robust fitness).
+  uint32_t episodes_per_evaluation = 1;
   double evals_per_second = 0;
   std::optional<double> seconds_to_limit;  // at the current rate; none when ended or unknown
   std::string algorithm = "GA";

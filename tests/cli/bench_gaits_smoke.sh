@@ -85,6 +85,15 @@ highest=$(echo "$candidates" | awk '{ print $3 }' | sort -g | tail -1)
 within=$(awk -F, 'NR > 1 { e += $6; if (e <= 84) g = $1 } END { print g }' "$cma_db.csv")
 first=$(echo "$candidates" | awk '{ print $2 }' | sort -n | tail -1)
 [ "$first" = "$within" ] || fail "pick-gait started at generation $first, the newest within 84 evaluations is $within"
+# --budget charges the pick's own episodes: 6 candidates x 3 worlds at K = 2 are 9 evaluations,
+# so a budget of 93 picks from the generations within 84, the same pick as above.
+SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" --db "$cma_db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 --generations 3 --every 2 \
+  --worlds 3 --budget 93 --out "$tmp/pick-budget.genome" >"$tmp/pick-budget.out" 2>"$tmp/pick-budget.err" ||
+  fail "pick-gait --budget failed: $(cat "$tmp/pick-budget.err")"
+grep -q "may cost 9 (6 candidates x 3 episodes, 2 per evaluation), so it picks from the generations within 84" \
+  "$tmp/pick-budget.err" || fail "pick-gait --budget 93: '$(cat "$tmp/pick-budget.err")'"
+cmp -s "$tmp/pick.out" "$tmp/pick-budget.out" || fail "pick-gait --budget 93 did not pick as --up-to-evaluations 84"
 mean_flag=()
 [ "$kind" = mean ] && mean_flag=(--mean)
 "$build/bin/evo-ctl" --db "$cma_db" best bench "${mean_flag[@]}" --generation "$generation" \
@@ -112,6 +121,10 @@ said "--db $tmp/none.db: no such file" --db "$tmp/none.db" --run bench --setup "
 said "--seed 1 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 1
 said "--seed 7 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
   --set seed=7 --seed 7
+said "--budget 9: the validation alone may cost 40 evaluations (16 candidates x 5 episodes, 2 per evaluation)" \
+  --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 5 --budget 9
+said "--up-to-evaluations and --budget both set a limit" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --budget 100 --up-to-evaluations 50
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \

@@ -50,6 +50,10 @@ TEST(RunStatus, TextTableShowsTheLimitThatEndsTheRun) {
   EXPECT_EQ(budgeted.max_evaluations, 3000u);
   const Json doc = StatusDocument({budgeted}, {}, "test");
   EXPECT_EQ(doc["runs"][0]["max_evaluations"], 3000);
+  EXPECT_EQ(doc["runs"][0]["episodes_per_evaluation"], 1);
+  EXPECT_EQ(RunStatusFromRecord(Running(cma, 99, 1000, 4, "evaluation { episodes: 6 }"))
+                .episodes_per_evaluation,
+            6u);
   std::string text = FormatStatus(doc);
   EXPECT_NE(text.find(" 99 "), std::string::npos) << text;
   EXPECT_EQ(text.find("/100000"), std::string::npos) << text;
