@@ -117,6 +117,9 @@ said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
 said "holds no run 'nosuch'" --db "$db" --run nosuch --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
 said "no completed generation within 10 evaluations" --db "$db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --up-to-evaluations 10
+head -c 4096 /dev/urandom >"$tmp/damaged.db"
+said "not a SQLite database" --db "$tmp/damaged.db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
+grep -q Traceback "$tmp/err" && fail "pick-gait on a damaged file: a Python traceback instead of evo-ctl's message"
 said "--db $tmp/none.db: no such file" --db "$tmp/none.db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
 said "--seed 1 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 1
 said "--seed 7 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
