@@ -11,7 +11,11 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "bench_gaits_smoke: $*" >&2; cat "$tmp/table" >&2 || true; exit 1; }
 
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
-  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 50 100 >"$tmp/table"
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 --progress-seconds 1 \
+  50 100 >"$tmp/table" 2>"$tmp/bench.err" || { cat "$tmp/bench.err" >&2; fail "bench-gaits failed"; }
+# Progress while the runs evolve: their evaluations out of the budget and their best so far.
+grep -Eq "^bench-gaits: [0-9]{2}:[0-9]{2} a1-sine-n2 (GA|CMA_ES) seed 1: [0-9]+/100 evaluations, generation [0-9]+, best " \
+  "$tmp/bench.err" || { cat "$tmp/bench.err" >&2; fail "no progress line while the runs evolved"; }
 
 for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.01/robust2 100"; do
   algo="${row% *}" budget="${row#* }"
