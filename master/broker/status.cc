@@ -111,7 +111,7 @@ Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t 
   Progress p{std::to_string(generation), std::to_string(evaluations)};
   // Before its first generation a CMA-ES run's lambda is unknown (population 0); its budget is
   // then taken to come first, as it nearly always does.
-  const bool budget_ends_first =
+  const bool budget_ends_first = p.budget_ends_first =
       max_evaluations > 0 &&
       (population == 0 || max_generations == 0 ||
        static_cast<double>(max_generations) * static_cast<double>(population) >

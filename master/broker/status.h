@@ -49,6 +49,7 @@ struct WorkerStatus {
 // as barely begun. One rule for the text table and the web pages.
 struct Progress {
   std::string generation, evaluations;
+  bool budget_ends_first = false;
 };
 Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t evaluations,
                         uint64_t max_evaluations, uint64_t population);

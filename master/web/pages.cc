@@ -255,8 +255,13 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   if (!r.error.empty())
     kv("paused by failures", "<span class=\"mono\" id=\"run-error\">" + Escape(r.error) +
                                  "</span> (the first error of the streak; evo-ctl resume retries)");
+  const master::Progress progress = master::FormatProgress(
+      r.generation, s.max_generations, r.evaluations, s.max_evaluations, s.population);
   kv("generation", std::to_string(r.generation) + " (counted from 0" +
-                       (s.max_generations ? "; limit " + std::to_string(s.max_generations) + " generations)" : ")"));
+                       (progress.budget_ends_first
+                            ? "; the run ends at its budget of " + std::to_string(s.max_evaluations) + " evaluations)"
+                        : s.max_generations ? "; limit " + std::to_string(s.max_generations) + " generations)"
+                                            : ")"));
   kv("population", std::to_string(s.population));
   kv("best fitness", "<span class=\"mono\">" + Opt(r.best_so_far, 6) +
                          "</span> (the run's best; the last completed generation's: " +

@@ -133,6 +133,8 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
   EXPECT_NE(run.body.find("data-event=\"parameter change"), std::string::npos) << "event marked";
   EXPECT_NE(run.body.find("id=\"setup\""), std::string::npos);
   EXPECT_NE(run.body.find("0 of a budget of 1500"), std::string::npos);
+  EXPECT_NE(run.body.find("the run ends at its budget of 1500 evaluations"), std::string::npos);
+  EXPECT_EQ(run.body.find("limit 100000 generations"), std::string::npos);
   EXPECT_NE(run.body.find("id=\"run-error\">w/7: episode &lt;failed&gt;</span>"), std::string::npos);
   // The run's best is the best generation's (0.1 * 11), not the last one's stored aggregate.
   EXPECT_NE(run.body.find("<span class=\"mono\">1.100000</span> (the run's best"), std::string::npos);
