@@ -132,6 +132,24 @@ said "--budget 9: the validation alone may cost 40 evaluations (16 candidates x 
   --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 5 --budget 9
 said "--up-to-evaluations and --budget both set a limit" --db "$db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --budget 100 --up-to-evaluations 50
+# An evo-ctl older than the script (no episodes_per_evaluation in its status) is refused, not
+# taken as K = 1, which would charge a robust run's validation twice.
+mkdir -p "$tmp/old/bin"
+ln -s "$build/bin/evo-worker" "$tmp/old/bin/evo-worker"
+cat >"$tmp/old/bin/evo-ctl" <<OLD
+#!/usr/bin/env bash
+"$build/bin/evo-ctl" "\$@" | python3 -c 'import json, sys
+d = json.load(sys.stdin)
+for r in d["runs"]: r.pop("episodes_per_evaluation")
+print(json.dumps(d))'
+OLD
+chmod +x "$tmp/old/bin/evo-ctl"
+rc=0
+SIMLOID_BUILD_DIR="$tmp/old" "$src/scripts/pick-gait" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --budget 100 --out "$tmp/never.genome" >/dev/null 2>"$tmp/err" || rc=$?
+if [ "$rc" != 2 ] || ! grep -q "is older than this script" "$tmp/err" || [ -e "$tmp/never.genome" ]; then
+  fail "pick-gait with an old evo-ctl: exit $rc, '$(cat "$tmp/err")'"
+fi
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
