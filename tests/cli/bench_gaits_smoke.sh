@@ -11,13 +11,13 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "bench_gaits_smoke: $*" >&2; cat "$tmp/table" >&2 || true; exit 1; }
 
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
-  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 --progress-seconds 1 \
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 --validate 2 --progress-seconds 1 \
   50 100 >"$tmp/table" 2>"$tmp/bench.err" || { cat "$tmp/bench.err" >&2; fail "bench-gaits failed"; }
 # Progress while the runs evolve: their evaluations out of the budget and their best so far.
 grep -Eq "^bench-gaits: [0-9]{2}:[0-9]{2} a1-sine-n2 (GA|CMA_ES) seed 1: [0-9]+/100 evaluations, generation [0-9]+, best " \
   "$tmp/bench.err" || { cat "$tmp/bench.err" >&2; fail "no progress line while the runs evolved"; }
 
-for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/robust2 50" "CMA_ES/0.01/robust2 100"; do
+for row in "GA/robust2 50" "GA/robust2 100" "CMA_ES/0.01/lambda6/robust2 50" "CMA_ES/0.01/lambda6/robust2 100"; do
   algo="${row% *}" budget="${row#* }"
   median=$(awk -v a="$algo" -v b="$budget" '$1 == "a1-sine-n2" && $2 == a && $3 == b {print $4}' "$tmp/table")
   [ -n "$median" ] || fail "no row for $algo at $budget evaluations"
@@ -33,7 +33,7 @@ check_row() {  # ALGORITHM GENOME: prints claimed suite_q50 kept no_abort
   awk -v a="$1" -v g="$2" '$1 == "a1-sine-n2" && $2 == a && $3 == g {print $4, $5, $6, $7}' "$tmp/table"
 }
 number='-?[0-9]+\.[0-9]+'
-for algo in "GA/robust2" "CMA_ES/0.01/robust2"; do
+for algo in "GA/robust2" "CMA_ES/0.01/lambda6/robust2"; do
   for genome in best picked; do
     row=$(check_row "$algo" "$genome")
     [[ "$row" =~ ^$number\ $number\ $number\ [0-9]+%$ ]] || fail "$algo: no check of its $genome genome: '$row'"
@@ -42,7 +42,7 @@ for algo in "GA/robust2" "CMA_ES/0.01/robust2"; do
   table_best=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $4}' "$tmp/table")
   [ "$best_claim" = "$table_best" ] || fail "$algo: best claims $best_claim, the 100-evaluation row says $table_best"
 done
-mean_row=$(check_row "CMA_ES/0.01/robust2" mean)
+mean_row=$(check_row "CMA_ES/0.01/lambda6/robust2" mean)
 [[ "$mean_row" =~ ^-\ $number\ -\ [0-9]+%$ ]] || fail "no check of the CMA-ES mean: '$mean_row'"
 [ -z "$(check_row "GA/robust2" mean)" ] || fail "the GA has a mean row"
 # The picked genome names its source and what it scored in the validation worlds.
@@ -65,6 +65,10 @@ for algo in GA CMA_ES; do
   grep -q "randomize_episodes: true" "$setup" || fail "$algo: stored setup keeps the same worlds"
   if grep -q "randomization_suite" "$setup"; then fail "$algo: stored setup still names the suite file"; fi
 done
+# --cma-lambda reaches the CMA-ES run (6 a generation, not the default 15 of 51 genes).
+grep -q "^    lambda: 6$" "$tmp/export-CMA_ES/setup.pbtxt" || fail "the CMA-ES run's stored setup has no lambda 6"
+gen1=$("$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-CMA_ES-1.db" history bench --csv | awk -F, 'NR == 2 {print $6}')
+[ "$gen1" = 6 ] || fail "the CMA-ES run's first generation evaluated '$gen1' genomes, expected 6"
 # A robust run's best is the luckiest draw over worlds: evo-ctl best says so and points to
 # pick-gait, on stderr and in the genome file's header.
 "$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-GA-1.db" best bench --out "$tmp/best.genome" \
@@ -119,8 +123,8 @@ said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
   [ ! -e "$tmp/never.genome" ] || fail "pick-gait $*: wrote a genome"
 }
 said "holds no run 'nosuch'" --db "$db" --run nosuch --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
-said "no completed generation within 10 evaluations" --db "$db" --run bench \
-  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --up-to-evaluations 10
+said "no completed generation within 5 evaluations" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --up-to-evaluations 5
 head -c 4096 /dev/urandom >"$tmp/damaged.db"
 said "not a SQLite database" --db "$tmp/damaged.db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt"
 grep -q Traceback "$tmp/err" && fail "pick-gait on a damaged file: a Python traceback instead of evo-ctl's message"
@@ -150,10 +154,15 @@ SIMLOID_BUILD_DIR="$tmp/old" "$src/scripts/pick-gait" --db "$db" --run bench \
 if [ "$rc" != 2 ] || ! grep -q "is older than this script" "$tmp/err" || [ -e "$tmp/never.genome" ]; then
   fail "pick-gait with an old evo-ctl: exit $rc, '$(cat "$tmp/err")'"
 fi
+rc=0
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --cma-lambda 1 50 >/dev/null 2>"$tmp/err" || rc=$?
+[ "$rc" = 2 ] && grep -q "cma-lambda '1': expected a whole number of at least 2" "$tmp/err" ||
+  fail "bench-gaits --cma-lambda 1: exit $rc, '$(cat "$tmp/err")'"
+[ ! -e "$tmp/never" ] || fail "bench-gaits --cma-lambda 1 made its --out folder"
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
-  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --validate 2 50 100 >"$tmp/again"
+  --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 --validate 2 50 100 >"$tmp/again"
 cmp -s "$tmp/table" "$tmp/again" || { diff "$tmp/table" "$tmp/again" >&2; fail "a second invocation changed the table"; }
 for algo in GA CMA_ES; do
   runs=$("$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-$algo-1.db" status | grep -c ' bench ')
