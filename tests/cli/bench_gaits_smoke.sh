@@ -27,23 +27,23 @@ done
 fields=$(awk '$1 == "a1-sine-n2" && $3 ~ /^[0-9]+$/ && $4 ~ /^-?[0-9]+\./ {print NF}' "$tmp/table" | sort -u)
 [ "$fields" = 7 ] || fail "budget rows have '$fields' fields, expected 7"
 # The second table: best claims the run's best and the picked genome its validation median, each
-# with a suite median, its share of the claim and a no-abort percentage; the CMA-ES mean claims
-# nothing; the GA has no mean.
-check_row() {  # ALGORITHM GENOME: prints claimed suite_q50 kept no_abort
-  awk -v a="$1" -v g="$2" '$1 == "a1-sine-n2" && $2 == a && $3 == g {print $4, $5, $6, $7}' "$tmp/table"
+# with a suite median, its share of the claim and a no-abort percentage, the picked one also its
+# holdout median; the CMA-ES mean claims nothing; the GA has no mean.
+check_row() {  # ALGORITHM GENOME: prints claimed holdout suite_q50 kept no_abort
+  awk -v a="$1" -v g="$2" '$1 == "a1-sine-n2" && $2 == a && $3 == g {print $4, $5, $6, $7, $8}' "$tmp/table"
 }
 number='-?[0-9]+\.[0-9]+'
 for algo in "GA/robust2" "CMA_ES/0.01/lambda6/robust2"; do
-  for genome in best picked; do
-    row=$(check_row "$algo" "$genome")
-    [[ "$row" =~ ^$number\ $number\ $number\ [0-9]+%$ ]] || fail "$algo: no check of its $genome genome: '$row'"
-  done
+  row=$(check_row "$algo" best)
+  [[ "$row" =~ ^$number\ -\ $number\ $number\ [0-9]+%$ ]] || fail "$algo: no check of its best genome: '$row'"
+  row=$(check_row "$algo" picked)
+  [[ "$row" =~ ^$number\ $number\ $number\ $number\ [0-9]+%$ ]] || fail "$algo: no check of its picked genome: '$row'"
   best_claim=$(check_row "$algo" best | cut -d' ' -f1)
   table_best=$(awk -v a="$algo" '$1 == "a1-sine-n2" && $2 == a && $3 == 100 {print $4}' "$tmp/table")
   [ "$best_claim" = "$table_best" ] || fail "$algo: best claims $best_claim, the 100-evaluation row says $table_best"
 done
 mean_row=$(check_row "CMA_ES/0.01/lambda6/robust2" mean)
-[[ "$mean_row" =~ ^-\ $number\ -\ [0-9]+%$ ]] || fail "no check of the CMA-ES mean: '$mean_row'"
+[[ "$mean_row" =~ ^-\ -\ $number\ -\ [0-9]+%$ ]] || fail "no check of the CMA-ES mean: '$mean_row'"
 [ -z "$(check_row "GA/robust2" mean)" ] || fail "the GA has a mean row"
 # The picked genome names its source and what it scored in the validation worlds.
 for algo in GA CMA_ES; do
@@ -82,26 +82,26 @@ head -1 "$tmp/best.genome" | grep -q "so the luckiest draw$" || fail "the best g
 cma_db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" --db "$cma_db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 --generations 3 --every 2 \
-  --worlds 3 --up-to-evaluations 84 --out "$tmp/pick.genome" >"$tmp/pick.out" 2>"$tmp/pick.err" ||
+  --worlds 3 --holdout 2 --up-to-evaluations 84 --out "$tmp/pick.genome" >"$tmp/pick.out" 2>"$tmp/pick.err" ||
   fail "pick-gait failed: $(cat "$tmp/pick.err")"
-read -r _ kind generation claim _ episodes < <(tail -1 "$tmp/pick.out")
+read -r _ kind generation claim _ episodes holdout _ < <(tail -1 "$tmp/pick.out")
 candidates=$(awk '$1 == "mean" || $1 == "best"' "$tmp/pick.out")
 [ "$(echo "$candidates" | wc -l)" = 6 ] || fail "pick-gait: expected 6 candidates (3 generations, mean and best): $candidates"
-[ "$episodes" = 18 ] || fail "pick-gait: validation cost $episodes episodes, expected 6 x 3"
+[ "$episodes" = 20 ] || fail "pick-gait: validation cost $episodes episodes, expected 6 x 3 and 2 holdout"
 highest=$(echo "$candidates" | awk '{ print $3 }' | sort -g | tail -1)
 [ "$(printf %.3f "$claim")" = "$highest" ] || fail "pick-gait kept $claim, the highest median is $highest"
 within=$(awk -F, 'NR > 1 { e += $6; if (e <= 84) g = $1 } END { print g }' "$cma_db.csv")
 first=$(echo "$candidates" | awk '{ print $2 }' | sort -n | tail -1)
 [ "$first" = "$within" ] || fail "pick-gait started at generation $first, the newest within 84 evaluations is $within"
-# --budget charges the pick's own episodes: 6 candidates x 3 worlds at K = 2 are 9 evaluations,
-# so a budget of 93 picks from the generations within 84, the same pick as above.
+# --budget charges the pick's own episodes: 6 candidates x 3 worlds and 2 holdout worlds at K = 2
+# are 10 evaluations, so a budget of 94 picks from the generations within 84, the same pick as above.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" --db "$cma_db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 --generations 3 --every 2 \
-  --worlds 3 --budget 93 --out "$tmp/pick-budget.genome" >"$tmp/pick-budget.out" 2>"$tmp/pick-budget.err" ||
+  --worlds 3 --holdout 2 --budget 94 --out "$tmp/pick-budget.genome" >"$tmp/pick-budget.out" 2>"$tmp/pick-budget.err" ||
   fail "pick-gait --budget failed: $(cat "$tmp/pick-budget.err")"
-grep -q "may cost 9 (6 candidates x 3 episodes, 2 per evaluation), so it picks from the generations within 84" \
-  "$tmp/pick-budget.err" || fail "pick-gait --budget 93: '$(cat "$tmp/pick-budget.err")'"
-cmp -s "$tmp/pick.out" "$tmp/pick-budget.out" || fail "pick-gait --budget 93 did not pick as --up-to-evaluations 84"
+grep -q "may cost 10 (6 candidates x 3 episodes and 2 holdout episodes, 2 per evaluation), so it picks from the generations within 84" \
+  "$tmp/pick-budget.err" || fail "pick-gait --budget 94: '$(cat "$tmp/pick-budget.err")'"
+cmp -s "$tmp/pick.out" "$tmp/pick-budget.out" || fail "pick-gait --budget 94 did not pick as --up-to-evaluations 84"
 mean_flag=()
 [ "$kind" = mean ] && mean_flag=(--mean)
 "$build/bin/evo-ctl" --db "$cma_db" best bench "${mean_flag[@]}" --generation "$generation" \
@@ -113,6 +113,14 @@ replayed=$("$build/bin/evo-worker" robustness --setup "$src/deploy/setups/a1-sin
   --suite "$src/deploy/suites/standard.pbtxt" --trials 3 --json |
   python3 -c 'import json, sys; print("%.17g" % json.load(sys.stdin)["q50"])')
 [ "$replayed" = "$claim" ] || fail "the pick claims $claim, its validation worlds replay $replayed"
+# Its holdout figure is the winner in worlds of seed 4243, which no candidate played.
+replayed=$("$build/bin/evo-worker" robustness --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
+  --set task.episode_seconds=1.2 --set seed=4243 --genome "$tmp/pick.genome" \
+  --suite "$src/deploy/suites/standard.pbtxt" --trials 2 --json |
+  python3 -c 'import json, sys; print("%.17g" % json.load(sys.stdin)["q50"])')
+[ "$replayed" = "$holdout" ] || fail "the pick's holdout says $holdout, its holdout worlds replay $replayed"
+grep -q "^# That median is the highest of them; in 2 holdout worlds (seed 4243): median $(printf %.3f "$holdout") m" \
+  "$tmp/pick.genome" || fail "the picked genome's header has no holdout figure"
 # pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
 db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
@@ -132,7 +140,7 @@ said "--db $tmp/none.db: no such file" --db "$tmp/none.db" --run bench --setup "
 said "--seed 1 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 1
 said "--seed 7 is the setup's own seed" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" \
   --set seed=7 --seed 7
-said "--budget 9: the validation alone may cost 40 evaluations (16 candidates x 5 episodes, 2 per evaluation)" \
+said "--budget 9: the validation alone may cost 45 evaluations (16 candidates x 5 episodes and 10 holdout episodes, 2 per evaluation)" \
   --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 5 --budget 9
 said "--up-to-evaluations and --budget both set a limit" --db "$db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --budget 100 --up-to-evaluations 50
@@ -159,6 +167,9 @@ SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --cma-l
 [ "$rc" = 2 ] && grep -q "cma-lambda '1': expected a whole number of at least 2" "$tmp/err" ||
   fail "bench-gaits --cma-lambda 1: exit $rc, '$(cat "$tmp/err")'"
 [ ! -e "$tmp/never" ] || fail "bench-gaits --cma-lambda 1 made its --out folder"
+said "--holdout 'x' is not a whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --holdout x
+said "--seed 0: its holdout worlds (seed 1) are the setup's own" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 0
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
