@@ -164,8 +164,9 @@ if [ "$rc" != 2 ] || ! grep -q "is older than this script" "$tmp/err" || [ -e "$
 fi
 rc=0
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --cma-lambda 1 50 >/dev/null 2>"$tmp/err" || rc=$?
-[ "$rc" = 2 ] && grep -q "cma-lambda '1': expected a whole number of at least 2" "$tmp/err" ||
+if [ "$rc" != 2 ] || ! grep -q "cma-lambda '1': expected a whole number of at least 2" "$tmp/err"; then
   fail "bench-gaits --cma-lambda 1: exit $rc, '$(cat "$tmp/err")'"
+fi
 [ ! -e "$tmp/never" ] || fail "bench-gaits --cma-lambda 1 made its --out folder"
 said "--holdout 'x' is not a whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --holdout x
 said "--seed 0: its holdout worlds (seed 1) are the setup's own" --db "$db" --run bench \
