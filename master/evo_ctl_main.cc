@@ -127,6 +127,24 @@ int StatusCommand(const Options& o) {
     if (!status.ok()) return Fail(status.error().message);
     doc = std::move(*status);
   }
+  if (!o.run.empty()) {
+    // One run's line, for people and for scripts that would otherwise each filter the list.
+    Json only = Json::array();
+    std::string names;
+    for (const Json& run : doc["runs"]) {
+      const std::string name = run.value("name", "");
+      const std::string id = run.contains("id") ? run["id"].dump() : "";
+      if (name == o.run || id == o.run) only.push_back(run);
+      names += (names.empty() ? "" : ", ") + name;
+    }
+    if (only.empty()) {
+      const std::string source = o.master.empty() ? o.db : "the master at " + o.master;
+      return Fail(source + " holds no run '" + o.run + "' (" +
+                      (names.empty() ? "it holds none" : "runs: " + names) + ")",
+                  2);
+    }
+    doc["runs"] = std::move(only);
+  }
   std::cout << (o.json ? DumpJson(doc) + "\n" : master::FormatStatus(doc));
   return 0;
 }
@@ -350,6 +368,7 @@ int main(int argc, char** argv) {
 
   int code = 0;
   auto* status = app.add_subcommand("status", "Runs, their progress and the attached workers");
+  status->add_option("RUN", o.run, "Only this run (name or number); exit 2 if there is none");
   status->add_flag("--json", o.json, "JSON: {runs: [...], workers: [...]}");
   status->callback([&] { code = StatusCommand(o); });
 

@@ -740,6 +740,28 @@ TEST_F(EvolutionIT, GracefulStopThenTwoRunsShareTheWorkers) {
   auto second_gens = (*store)->Generations(other->id);
   ASSERT_TRUE(first_gens.ok() && second_gens.ok());
   EXPECT_LT(second_gens->front().started_at, first_gens->back().started_at);
+
+  // evo-ctl status RUN: that run alone, by name or by number; an unknown one is refused with the
+  // names there are, so a script never takes another run's figures for its own.
+  for (const std::string& which : {std::string("sphere-second"), std::to_string(other->id)}) {
+    auto one = RunCommand({kCtl, "--db", db_, "status", which, "--json"},
+                          (dir_ / "status_one").string());
+    ASSERT_EQ(one.code, 0) << one.err;
+    auto doc = ParseJson(one.out);
+    ASSERT_TRUE(doc.ok()) << one.out;
+    ASSERT_EQ((*doc)["runs"].size(), 1u) << one.out;
+    EXPECT_EQ((*doc)["runs"][0]["name"], "sphere-second") << which;
+  }
+  auto text = RunCommand({kCtl, "--db", db_, "status", "sphere-second"}, (dir_ / "status_text").string());
+  EXPECT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("sphere-second"), std::string::npos) << text.out;
+  EXPECT_EQ(text.out.find("rastrigin-it"), std::string::npos) << text.out;
+  auto none = RunCommand({kCtl, "--db", db_, "status", "nosuch"}, (dir_ / "status_none").string());
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find(db_ + " holds no run 'nosuch' (runs: rastrigin-it, sphere-second)"),
+            std::string::npos)
+      << none.err;
+  EXPECT_EQ(none.out, "");
 }
 
 // Incremental evolution (table A.2): a run started from another run's best (RUN_BEST) or from a
