@@ -57,6 +57,20 @@ bool FitnessVariesByGeneration(const Setup& setup) {
 
 }  // namespace
 
+namespace {
+
+// Which limit ends a run, asked once for the text table, the JSON's time to the limit and the web
+// page. Before its first generation a CMA-ES run's lambda is unknown (population 0); its budget
+// is then taken to come first, as it nearly always does.
+bool BudgetEndsFirst(uint64_t max_generations, uint64_t max_evaluations, uint64_t population) {
+  return max_evaluations > 0 &&
+         (population == 0 || max_generations == 0 ||
+          static_cast<double>(max_generations) * static_cast<double>(population) >
+              static_cast<double>(max_evaluations));
+}
+
+}  // namespace
+
 RunStatus RunStatusFromRecord(const store::RunRecord& r) {
   RunStatus s;
   s.id = r.id;
@@ -89,18 +103,18 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
       per_generation = static_cast<double>(r.evaluations) / static_cast<double>(r.generation + 1);
       s.population = static_cast<uint64_t>(std::lround(per_generation));
     }
-    if (r.live() && r.evals_per_second > 0 && e.max_generations() > r.generation) {
-      s.seconds_to_limit =
-          (e.max_generations() - r.generation) * per_generation / r.evals_per_second;
-    }
     // A CMA-ES budget usually ends the run long before its generation limit (100,000 in the
     // shipped setups would read "17 days").
     const uint64_t budget = e.algorithm() == Evolution::CMA_ES ? e.cma_es().max_evaluations() : 0;
     s.max_evaluations = budget;
-    if (r.live() && r.evals_per_second > 0 && budget > 0) {
-      const double left = budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
-      const double seconds = left / r.evals_per_second;
-      if (!s.seconds_to_limit || seconds < *s.seconds_to_limit) s.seconds_to_limit = seconds;
+    if (r.live() && r.evals_per_second > 0) {
+      if (BudgetEndsFirst(s.max_generations, budget, s.population)) {
+        const double left = budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
+        s.seconds_to_limit = left / r.evals_per_second;
+      } else if (e.max_generations() > r.generation) {
+        s.seconds_to_limit =
+            (e.max_generations() - r.generation) * per_generation / r.evals_per_second;
+      }
     }
   }
   return s;
@@ -109,13 +123,8 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
 Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t evaluations,
                         uint64_t max_evaluations, uint64_t population) {
   Progress p{std::to_string(generation), std::to_string(evaluations)};
-  // Before its first generation a CMA-ES run's lambda is unknown (population 0); its budget is
-  // then taken to come first, as it nearly always does.
   const bool budget_ends_first = p.budget_ends_first =
-      max_evaluations > 0 &&
-      (population == 0 || max_generations == 0 ||
-       static_cast<double>(max_generations) * static_cast<double>(population) >
-           static_cast<double>(max_evaluations));
+      BudgetEndsFirst(max_generations, max_evaluations, population);
   if (max_evaluations > 0) p.evaluations += "/" + std::to_string(max_evaluations);
   if (!budget_ends_first && max_generations > 0) p.generation += "/" + std::to_string(max_generations);
   return p;

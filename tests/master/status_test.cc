@@ -38,6 +38,13 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
   s = RunStatusFromRecord(Running(cma, 99, 3010, 4));
   ASSERT_TRUE(s.seconds_to_limit.has_value());
   EXPECT_EQ(*s.seconds_to_limit, 0);
+  // A generation limit that comes first ends it instead, as the text table says: (20 - 9)
+  // generations of 10 (100 evaluations in 10 generations) at 4/s.
+  const std::string short_cma = "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
+                                "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  s = RunStatusFromRecord(Running(short_cma, 9, 100, 4));
+  ASSERT_TRUE(s.seconds_to_limit.has_value());
+  EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 11 * 10 / 4.0);
 }
 
 // The text table shows the limit that ends the run: a CMA-ES budget ("1000/3000" evaluations)
