@@ -162,6 +162,17 @@ SIMLOID_BUILD_DIR="$tmp/old" "$src/scripts/pick-gait" --db "$db" --run bench \
 if [ "$rc" != 2 ] || ! grep -q "is older than this script" "$tmp/err" || [ -e "$tmp/never.genome" ]; then
   fail "pick-gait with an old evo-ctl: exit $rc, '$(cat "$tmp/err")'"
 fi
+# One older still, from before `evo-ctl status RUN`: CLI11 refuses the run's name.
+cat >"$tmp/old/bin/evo-ctl" <<'OLD'
+#!/usr/bin/env bash
+for a in "$@"; do [ "$a" = bench ] && { echo "The following argument was not expected: bench" >&2; exit 109; }; done
+OLD
+rc=0
+SIMLOID_BUILD_DIR="$tmp/old" "$src/scripts/pick-gait" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --out "$tmp/never.genome" >/dev/null 2>"$tmp/err" || rc=$?
+if [ "$rc" != 2 ] || ! grep -q "is older than this script (its status takes no RUN): rebuild it" "$tmp/err"; then
+  fail "pick-gait with an evo-ctl without status RUN: exit $rc, '$(cat "$tmp/err")'"
+fi
 rc=0
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --cma-lambda 1 50 >/dev/null 2>"$tmp/err" || rc=$?
 if [ "$rc" != 2 ] || ! grep -q "cma-lambda '1': expected a whole number of at least 2" "$tmp/err"; then
