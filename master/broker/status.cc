@@ -55,10 +55,6 @@ bool FitnessVariesByGeneration(const Setup& setup) {
           (floor.type() == Floor::ROUGH && floor.rough_seed() == 0));
 }
 
-}  // namespace
-
-namespace {
-
 // Which limit ends a run, asked once for the text table, the JSON's time to the limit and the web
 // page. Before its first generation a CMA-ES run's lambda is unknown (population 0); its budget
 // is then taken to come first, as it nearly always does.
