@@ -119,8 +119,10 @@ replayed=$("$build/bin/evo-worker" robustness --setup "$src/deploy/setups/a1-sin
   --suite "$src/deploy/suites/standard.pbtxt" --trials 2 --json |
   python3 -c 'import json, sys; print("%.17g" % json.load(sys.stdin)["q50"])')
 [ "$replayed" = "$holdout" ] || fail "the pick's holdout says $holdout, its holdout worlds replay $replayed"
-grep -q "^# That median is the highest of them; in 2 holdout worlds (seed 4243): median $(printf %.3f "$holdout") m" \
-  "$tmp/pick.genome" || fail "the picked genome's header has no holdout figure"
+if ! grep -q "^# That median is the highest of them; in 2 holdout worlds (seed 4243), which took no part$" \
+    "$tmp/pick.genome" || ! grep -q "^# in the choice: median $(printf %.3f "$holdout") m" "$tmp/pick.genome"; then
+  fail "the picked genome's header has no holdout figure"
+fi
 # pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
 db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
