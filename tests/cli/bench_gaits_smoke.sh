@@ -123,6 +123,22 @@ if ! grep -q "^# That median is the highest of them; in 2 holdout worlds (seed 4
     "$tmp/pick.genome" || ! grep -q "^# in the choice: median $(printf %.3f "$holdout") m" "$tmp/pick.genome"; then
   fail "the picked genome's header has no holdout figure"
 fi
+# --kinds mean: the CMA-ES means alone, charged as such (3 candidates x 3 worlds and 2 holdout
+# episodes are 6 evaluations of 2), and the same mean wins as among means and bests when a mean won.
+SIMLOID_BUILD_DIR="$build" "$src/scripts/pick-gait" --db "$cma_db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --set task.episode_seconds=1.2 --generations 3 --every 2 \
+  --worlds 3 --holdout 2 --budget 90 --kinds mean --out "$tmp/pick-means.genome" >"$tmp/pick-means.out" \
+  2>"$tmp/pick-means.err" || fail "pick-gait --kinds mean failed: $(cat "$tmp/pick-means.err")"
+grep -q "may cost 6 (3 candidates x 3 episodes and 2 holdout episodes, 2 per evaluation), so it picks from the generations within 84" \
+  "$tmp/pick-means.err" || fail "pick-gait --kinds mean --budget 90: '$(cat "$tmp/pick-means.err")'"
+mean_candidates=$(awk '$1 == "mean" || $1 == "best"' "$tmp/pick-means.out")
+if [ "$(echo "$mean_candidates" | awk '$1 == "mean"' | wc -l)" != 3 ] || [ "$(echo "$mean_candidates" | wc -l)" != 3 ]; then
+  fail "pick-gait --kinds mean: expected 3 mean candidates: $mean_candidates"
+fi
+cmp -s <(echo "$mean_candidates" | sort) <(echo "$candidates" | awk '$1 == "mean"' | sort) ||
+  fail "pick-gait --kinds mean: the means scored otherwise than among all candidates"
+[ "$kind" != mean ] || cmp -s <(grep -v '^#' "$tmp/pick-means.genome") <(grep -v '^#' "$tmp/pick.genome") ||
+  fail "pick-gait --kinds mean picked another mean than the pick among all candidates"
 # pick-gait on bad input: exit 2, naming what is wrong, and no genome written.
 db="$tmp/runs/a1-sine-n2-CMA_ES-1.db"
 said() {  # EXPECTED ARGS...: pick-gait must exit 2 with EXPECTED on stderr
@@ -144,6 +160,10 @@ said "--seed 7 is the setup's own seed" --db "$db" --run bench --setup "$src/dep
   --set seed=7 --seed 7
 said "--budget 9: the validation alone may cost 45 evaluations (16 candidates x 5 episodes and 10 holdout episodes, 2 per evaluation)" \
   --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 5 --budget 9
+said "--kinds 'worst': 'worst' is not mean or best" --db "$db" --run bench \
+  --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --kinds worst
+said "--kinds mean: run 'bench' is GA, which has no distribution mean" --db "$tmp/runs/a1-sine-n2-GA-1.db" \
+  --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --kinds mean
 said "--up-to-evaluations and --budget both set a limit" --db "$db" --run bench \
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --budget 100 --up-to-evaluations 50
 # An evo-ctl older than the script (no episodes_per_evaluation in its status) is refused, not
