@@ -334,6 +334,8 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
       {"a1-sine-n2.pbtxt", "forward-sine-n2-suite-k12.genome", 1.4373107675121397,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
       {"steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome", 2.2415923775695488},
+      {"steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", 4.7873336813309209,
+       {"task.episode_seconds=25"}},
       {"a3-neural-symmetric.pbtxt", "forward-neural.genome", 0.60735830260586765,
        {"task.episode_seconds=10"}},
   };
