@@ -210,15 +210,15 @@ said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/d
 # every episode's fitness, so a check that kept it would not replay without it.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/shaped" --seeds 1 --workers 1 \
   --setups a1-sine-n2 --algorithms CMA_ES --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 \
-  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.deviation_penalty_per_m=50 60 \
+  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.deviation_penalty_per_m=50.5 60 \
   >"$tmp/shaped.table" 2>"$tmp/shaped.err" || { cat "$tmp/shaped.err" >&2; fail "bench-gaits --evolve-set failed"; }
-shaped_label="CMA_ES/0.01/lambda6/robust2/deviation_penalty_per_m=50"
+shaped_label="CMA_ES/0.01/lambda6/robust2/deviation_penalty_per_m=50.5"
 awk -v a="$shaped_label" '$1 == "a1-sine-n2" && $2 == a && $3 == 60 { found = 1 } END { exit !found }' \
   "$tmp/shaped.table" || { cat "$tmp/shaped.table" >&2; fail "no row labelled $shaped_label"; }
-grep -q "^(evolved with task.deviation_penalty_per_m=50: " "$tmp/shaped.table" || fail "the table does not say what the runs evolved with"
+grep -q "^(evolved with task.deviation_penalty_per_m=50.5: " "$tmp/shaped.table" || fail "the table does not say what the runs evolved with"
 shaped_db="$tmp/shaped/a1-sine-n2-CMA_ES-1.db"
 "$build/bin/evo-ctl" --db "$shaped_db" export-setup bench --out "$tmp/export-shaped" >/dev/null
-grep -q "^  deviation_penalty_per_m: 50$" "$tmp/export-shaped/setup.pbtxt" || fail "the shaped run's stored setup has no penalty"
+grep -q "^  deviation_penalty_per_m: 50.5$" "$tmp/export-shaped/setup.pbtxt" || fail "the shaped run's stored setup has no penalty"
 shaped_q50=$(awk '$3 == "picked" { print $7 }' "$shaped_db.checks")
 [ -n "$shaped_q50" ] || fail "the shaped run has no check of its picked genome: '$(cat "$shaped_db.checks")'"
 suite_q50() {  # SET...: the picked genome's suite median with these overrides
@@ -227,7 +227,7 @@ suite_q50() {  # SET...: the picked genome's suite median with these overrides
     --suite "$src/deploy/suites/standard.pbtxt" --trials 2 --json | python3 -c 'import json, sys; print(json.load(sys.stdin)["q50"])'
 }
 [ "$(suite_q50)" = "$shaped_q50" ] || fail "the shaped pick's suite check says $shaped_q50, the setup file replays $(suite_q50)"
-[ "$(suite_q50 --set task.deviation_penalty_per_m=50)" != "$shaped_q50" ] ||
+[ "$(suite_q50 --set task.deviation_penalty_per_m=50.5)" != "$shaped_q50" ] ||
   fail "the penalty does not change the pick's suite median, so the check above proves nothing"
 rc=0
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --setups a1-sine-n2 \
