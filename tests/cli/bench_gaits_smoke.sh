@@ -210,7 +210,7 @@ said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/d
 # every episode's fitness, so a check that kept it would not replay without it.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/shaped" --seeds 1 --workers 1 \
   --setups a1-sine-n2 --algorithms CMA_ES --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 \
-  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.deviation_penalty_per_m=50.5 60 \
+  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.deviation_penalty_per_m=50.5 --pick-kinds mean 60 \
   >"$tmp/shaped.table" 2>"$tmp/shaped.err" || { cat "$tmp/shaped.err" >&2; fail "bench-gaits --evolve-set failed"; }
 shaped_label="CMA_ES/0.01/lambda6/robust2/deviation_penalty_per_m=50.5"
 awk -v a="$shaped_label" '$1 == "a1-sine-n2" && $2 == a && $3 == 60 { found = 1 } END { exit !found }' \
@@ -219,6 +219,17 @@ grep -q "^(evolved with task.deviation_penalty_per_m=50.5: " "$tmp/shaped.table"
 shaped_db="$tmp/shaped/a1-sine-n2-CMA_ES-1.db"
 "$build/bin/evo-ctl" --db "$shaped_db" export-setup bench --out "$tmp/export-shaped" >/dev/null
 grep -q "^  deviation_penalty_per_m: 50.5$" "$tmp/export-shaped/setup.pbtxt" || fail "the shaped run's stored setup has no penalty"
+# --pick-kinds mean: one candidate per generation, a mean (a mixed pick plays two).
+read -r picked_among generations_played < <(python3 -c '
+import re, sys
+h = open(sys.argv[1]).read()
+n = re.search(r"highest median of (\d+) candidates", h).group(1)
+a, b, k = re.search(r"\(generations (\d+) down to (\d+), every (\d+)\)", h).groups()
+print(n, (int(a) - int(b)) // int(k) + 1)' "$shaped_db.picked.genome")
+if [ "$picked_among" != "$generations_played" ] || ! grep -q "^# the CMA-ES mean that generation" "$shaped_db.picked.genome"; then
+  fail "--pick-kinds mean: the pick played $picked_among candidates of $generations_played generations"
+fi
+grep -q "^(CMA-ES picked among its means alone: --pick-kinds)$" "$tmp/shaped.table" || fail "the table does not say the pick played means alone"
 shaped_q50=$(awk '$3 == "picked" { print $7 }' "$shaped_db.checks")
 [ -n "$shaped_q50" ] || fail "the shaped run has no check of its picked genome: '$(cat "$shaped_db.checks")'"
 suite_q50() {  # SET...: the picked genome's suite median with these overrides
@@ -236,6 +247,11 @@ if [ "$rc" != 2 ] || ! grep -q "evolve-set 'task.nosuch=1' on a1-sine-n2: .*task
   fail "bench-gaits --evolve-set task.nosuch=1: exit $rc, '$(cat "$tmp/err")'"
 fi
 [ ! -e "$tmp/never" ] || fail "bench-gaits with a bad --evolve-set made its --out folder"
+rc=0
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --pick-kinds worst 50 >/dev/null 2>"$tmp/err" || rc=$?
+if [ "$rc" != 2 ] || ! grep -q "pick-kinds 'worst': 'worst' is not mean or best" "$tmp/err" || [ -e "$tmp/never" ]; then
+  fail "bench-gaits --pick-kinds worst: exit $rc, '$(cat "$tmp/err")'"
+fi
 # The same command again keeps the finished runs: the same table, and one run per database.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
   --setups a1-sine-n2 --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 --validate 2 50 100 >"$tmp/again"
