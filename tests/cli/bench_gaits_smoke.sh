@@ -260,4 +260,10 @@ for algo in GA CMA_ES; do
   runs=$("$build/bin/evo-ctl" --db "$tmp/runs/a1-sine-n2-$algo-1.db" status | grep -c ' bench ')
   [ "$runs" = 1 ] || fail "$algo: a second invocation left $runs runs in the database, expected 1"
 done
+# --pick-kinds reaches CMA-ES picks alone, so a GA-only table must not say it picked among means.
+SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/runs" --seeds 1 --workers 1 --parallel 2 \
+  --setups a1-sine-n2 --algorithms GA --episode-seconds 1.2 --robust 2 --validate 2 --pick-kinds mean 50 100 \
+  >"$tmp/ga-only" 2>"$tmp/ga-only.err" || { cat "$tmp/ga-only.err" >&2; fail "bench-gaits --algorithms GA --pick-kinds mean failed"; }
+grep -q "^a1-sine-n2 " "$tmp/ga-only" || { cat "$tmp/ga-only" >&2; fail "the GA-only table has no a1-sine-n2 row"; }
+! grep -q "means alone" "$tmp/ga-only" || fail "a GA-only table says CMA-ES picked among its means alone"
 echo "bench_gaits_smoke: ok"
