@@ -721,6 +721,24 @@ Status ValidateSetup(const Setup& setup, const std::string& origin) {
   return ValidateRangesFitController(setup, origin);
 }
 
+std::vector<std::string> SetupAdvisories(const Setup& setup) {
+  std::vector<std::string> advice;
+  const Evolution& e = setup.evolution();
+  // The README's benchmark (a1-sine-n2 from a standing start, 3 seeds, 3,000 evaluations):
+  // sigma0 0.01 walks 1.72 m, 0.05 walks 0.28 m and the default 0.3 walks 0.25 m. A sine gene's
+  // range is wide enough that a step of a twentieth of it throws the robot over in every
+  // sample, so the search never sees a gradient; from a seeded gait it throws the gait away.
+  constexpr double kWidestSineSigma0Measured = 0.05;
+  if (e.algorithm() == Evolution::CMA_ES && setup.controller().type() == "sine" &&
+      e.cma_es().sigma0() >= kWidestSineSigma0Measured) {
+    advice.push_back("evolution.cma_es.sigma0 " + FormatNumber(e.cma_es().sigma0()) +
+                     " on the sine controller: measured to stay below 0.3 m where 0.01 walks "
+                     "1.72 m (a1-sine-n2, 3,000 evaluations, README benchmark); every shipped "
+                     "sine setup uses 0.004 to 0.01");
+  }
+  return advice;
+}
+
 Result<Setup> ParseSetupText(const std::string& text, const std::string& origin) {
   Setup setup = DefaultSetup();
   CollectingErrors errors(origin);

@@ -39,6 +39,12 @@ Status ApplyOverride(Setup& setup, const std::string& assignment);
 // min frequency < max frequency...). `origin` prefixes the messages.
 Status ValidateSetup(const Setup& setup, const std::string& origin);
 
+// Settings that load and run but were measured to evolve badly, one line each naming the field
+// and the measurement, for the master to print as a warning when it adds the run: a long run
+// on them costs hours before its numbers show the mistake. Empty when nothing is known against
+// the setup.
+std::vector<std::string> SetupAdvisories(const Setup& setup);
+
 // Fully resolved setup in text format, every field written (also the defaults).
 std::string SetupToText(const Setup& setup);
 

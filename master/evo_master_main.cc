@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/setup_cli.h"
+#include "common/setup_loader.h"
 #include "master/broker/local_workers.h"
 #include "master/broker/master.h"
 #include "master/web/server.h"
@@ -121,6 +122,9 @@ int main(int argc, char** argv) {
     } else if (added->resumed) {
       spdlog::info("run {} '{}' from this setup is already in {}: resuming it, not adding another",
                    added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
+    } else {
+      for (const std::string& advice : simloid::SetupAdvisories(*setup))
+        spdlog::warn("run {}: {}", added->id, advice);
     }
   } else if ((*master)->AllDone()) {
     spdlog::info("no unfinished run in {}", options.db_path);

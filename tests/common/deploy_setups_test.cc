@@ -19,6 +19,10 @@ TEST(DeploySetupsTest, AllLoad) {
     if (entry.path().extension() != ".pbtxt") continue;
     auto s = LoadSetup({entry.path().string(), {}});
     EXPECT_TRUE(s.ok()) << entry.path() << ": " << (s.ok() ? "" : s.error().message);
+    // A shipped setup is an example users copy: none may carry what the master warns against.
+    if (s.ok())
+      for (const std::string& advice : SetupAdvisories(*s))
+        ADD_FAILURE() << entry.path() << ": " << advice;
     ++count;
   }
   EXPECT_GE(count, 11);

@@ -253,6 +253,30 @@ TEST_F(SetupLoaderTest, AlgorithmFieldsAreChecked) {
   EXPECT_TRUE(LoadSetup({Write("ga.pbtxt", SetupToText(DefaultSetup())), {}}).ok());
 }
 
+// A sine gait under CMA-ES at the default sigma0 runs for hours and stays near the start; the
+// master warns when it adds such a run, and only then (the measured-good 0.01, the GA, and the
+// neural controller, whose genes 0.3 was not measured against, get no warning).
+TEST_F(SetupLoaderTest, AdvisesAgainstAWideSigma0OnTheSineController) {
+  auto Advice = [](std::vector<std::string> overrides) {
+    overrides.insert(overrides.begin(), "controller.type=sine");
+    auto s = LoadSetup({"", overrides});
+    EXPECT_TRUE(s.ok()) << s.error().message;
+    return s.ok() ? SetupAdvisories(*s) : std::vector<std::string>{};
+  };
+  const auto wide = Advice({"evolution.algorithm=CMA_ES"});
+  ASSERT_EQ(wide.size(), 1u);
+  EXPECT_NE(wide[0].find("evolution.cma_es.sigma0 0.3 on the sine controller"), std::string::npos)
+      << wide[0];
+  EXPECT_EQ(Advice({"evolution.algorithm=CMA_ES", "evolution.cma_es.sigma0=0.05"}).size(), 1u);
+  EXPECT_TRUE(Advice({"evolution.algorithm=CMA_ES", "evolution.cma_es.sigma0=0.01"}).empty());
+  EXPECT_TRUE(Advice({}).empty());
+  auto neural =
+      LoadSetup({"", {"controller.type=neural_oscillator", "evolution.algorithm=CMA_ES"}});
+  ASSERT_TRUE(neural.ok()) << neural.error().message;
+  EXPECT_TRUE(SetupAdvisories(*neural).empty());
+  EXPECT_TRUE(SetupAdvisories(DefaultSetup()).empty());
+}
+
 // A run page lists only what the run's algorithm reads: no population of 50 on a CMA-ES run,
 // no cma_es block on a GA run.
 TEST_F(SetupLoaderTest, EvolutionInForceListsOnlyTheAlgorithmsFields) {
