@@ -45,6 +45,18 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
   s = RunStatusFromRecord(Running(short_cma, 9, 100, 4));
   ASSERT_TRUE(s.seconds_to_limit.has_value());
   EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 11 * 10 / 4.0);
+  // Where the two limits lie a few evaluations apart, the time follows the limit the text table
+  // names (20 generations of 10 = 200 evaluations before the budget of 205), not whichever time
+  // looks shorter: the budget's 105 evaluations left would read 26.25 s, under the generation
+  // limit's 27.5 s, and the table and the time would name different limits.
+  const std::string close_cma =
+      "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
+      "cma_es { sigma0: 0.1 max_evaluations: 205 }";
+  s = RunStatusFromRecord(Running(close_cma, 9, 100, 4));
+  ASSERT_TRUE(s.seconds_to_limit.has_value());
+  EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 11 * 10 / 4.0);
+  EXPECT_FALSE(
+      FormatProgress(9, s.max_generations, 100, s.max_evaluations, s.population).budget_ends_first);
 }
 
 // The text table shows the limit that ends the run: a CMA-ES budget ("1000/3000" evaluations)
