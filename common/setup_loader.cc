@@ -725,9 +725,10 @@ std::vector<std::string> SetupAdvisories(const Setup& setup) {
   std::vector<std::string> advice;
   const Evolution& e = setup.evolution();
   // The README's benchmark (a1-sine-n2 from a standing start, 3 seeds, 3,000 evaluations):
-  // sigma0 0.01 walks 1.72 m, 0.05 walks 0.28 m and the default 0.3 walks 0.25 m. A sine gene's
-  // range is wide enough that a step of a twentieth of it throws the robot over in every
-  // sample, so the search never sees a gradient; from a seeded gait it throws the gait away.
+  // sigma0 0.01 walks 1.72 m, 0.05 walks 0.28 m and the default 0.3 walks 0.25 m. A step of a
+  // twentieth of a sine gene's range throws the robot over in nearly every sample, so the
+  // search sees no gradient. Keyed on the value, not on whether the field was set: the
+  // compiled-in default is the textbook one and right for the analytic tasks.
   constexpr double kWidestSineSigma0Measured = 0.05;
   if (e.algorithm() == Evolution::CMA_ES && setup.controller().type() == "sine" &&
       e.cma_es().sigma0() >= kWidestSineSigma0Measured) {
