@@ -11,6 +11,10 @@ endforeach()
 add_test(NAME cli.evo-worker.bad_setup_exit_code
   COMMAND ${CMAKE_COMMAND} -DWORKER=$<TARGET_FILE:evo-worker> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_setup.cmake)
+# The master's warning on a setting measured to fail, printed when it adds the run.
+add_test(NAME cli.evo-master.warns_on_a_wide_sigma0_for_sine
+  COMMAND ${CMAKE_COMMAND} -DMASTER=$<TARGET_FILE:evo-master> -DDIR=${CMAKE_CURRENT_BINARY_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/master_advice.cmake)
 add_test(NAME cli.evo-worker.dump_setup
   COMMAND evo-worker eval --setup ${CMAKE_SOURCE_DIR}/deploy/setups/stand.pbtxt
           --set seed=77 --dump-setup)
