@@ -1,8 +1,8 @@
 #pragma once
 // The project's one random generator (the GA, the rough floor). std::normal_distribution and
 // friends are implementation-defined, so a run would not repeat across standard libraries;
-// these are specified here bit for bit (xoshiro256** seeded by SplitMix64, 53-bit uniforms, Marsaglia's
-// polar method, which needs only log and sqrt).
+// these are specified here bit for bit (xoshiro256** seeded by SplitMix64, 53-bit uniforms,
+// Marsaglia's polar method, which needs only log and sqrt).
 #include <cmath>
 #include <cstdint>
 

@@ -19,17 +19,18 @@ constexpr uint64_t DeriveSeed(uint64_t run_seed, uint64_t generation, uint64_t i
   return MixSeed(MixSeed(MixSeed(MixSeed(run_seed) ^ generation) ^ index) ^ purpose);
 }
 
-inline constexpr uint64_t kSeedPurposeInit = 1;       // initial population
-inline constexpr uint64_t kSeedPurposeBreed = 2;      // selection, crossover, mutation
-inline constexpr uint64_t kSeedPurposeEpisode = 3;    // episode seed handed to the worker
-inline constexpr uint64_t kSeedPurposeSample = 4;     // CMA-ES: an offspring's N(0, I) draw
-inline constexpr uint64_t kSeedPurposeRestart = 5;    // CMA-ES: a restart's mean and size
+inline constexpr uint64_t kSeedPurposeInit = 1;     // initial population
+inline constexpr uint64_t kSeedPurposeBreed = 2;    // selection, crossover, mutation
+inline constexpr uint64_t kSeedPurposeEpisode = 3;  // episode seed handed to the worker
+inline constexpr uint64_t kSeedPurposeSample = 4;   // CMA-ES: an offspring's N(0, I) draw
+inline constexpr uint64_t kSeedPurposeRestart = 5;  // CMA-ES: a restart's mean and size
 // Rough floor obstacles (worker/sim) when rough_seed is 0: drawn from the episode seed, so each
 // episode seed meets its own floor.
 inline constexpr uint64_t kSeedPurposeRoughFloor = 6;
-inline constexpr uint64_t kSeedPurposeWorld = 7;      // a randomized world's draws (index = field)
+inline constexpr uint64_t kSeedPurposeWorld = 7;  // a randomized world's draws (index = field)
 inline constexpr uint64_t kSeedPurposeSensorNoise = 8;  // a randomized world's readout noise
-inline constexpr uint64_t kSeedPurposeEvaluation = 9; // episode k >= 1 of a genome's K (setup.evaluation)
+inline constexpr uint64_t kSeedPurposeEvaluation =
+    9;  // episode k >= 1 of a genome's K (setup.evaluation)
 // `evo-worker robustness` trials: a purpose evolution never uses, so its worlds never occur in
 // a run (DeriveSeed mixes the purpose in last).
 inline constexpr uint64_t kSeedPurposeRobustness = 10;

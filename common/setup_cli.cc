@@ -12,7 +12,8 @@ namespace simloid {
 void AddSetupOptions(CLI::App& command, SetupCli& cli, bool required) {
   auto* opt = command.add_option("--setup", cli.path, "setup file (protobuf text format)");
   if (required) opt->required();
-  command.add_option("--set", cli.overrides, "override a setup field: field.path=value (repeatable)")
+  command
+      .add_option("--set", cli.overrides, "override a setup field: field.path=value (repeatable)")
       ->take_all();
   command.add_flag("--dump-setup", cli.dump, "print the fully resolved setup and exit");
 }

@@ -1,11 +1,11 @@
 #include "common/setup_files.h"
 
+#include <unistd.h>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
-#include <unistd.h>
 
 #include <openssl/evp.h>
 
@@ -33,9 +33,8 @@ Result<std::string> ReadFromDisk(const std::string& path, const std::string& fie
   }
   const auto size = static_cast<size_t>(in.tellg());
   if (size > kMaxSetupFileBytes) {
-    return MakeError(field + ": " + path + ": " + std::to_string(size) +
-                     " bytes, more than the " + std::to_string(kMaxSetupFileBytes) +
-                     " a setup file may have");
+    return MakeError(field + ": " + path + ": " + std::to_string(size) + " bytes, more than the " +
+                     std::to_string(kMaxSetupFileBytes) + " a setup file may have");
   }
   std::string content(size, '\0');
   in.seekg(0);

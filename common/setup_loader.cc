@@ -90,7 +90,8 @@ std::string CollectingErrors::Explain(const std::string& message) {
 Result<std::string> ReadFile(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return MakeError(path + ": no such file");
-  if (fs::is_directory(path, ec)) return MakeError(path + ": is a directory, expected a setup file");
+  if (fs::is_directory(path, ec))
+    return MakeError(path + ": is a directory, expected a setup file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return MakeError(path + ": cannot open for reading");
   std::ostringstream ss;
@@ -104,8 +105,8 @@ struct Locations {
   std::string origin;
 };
 
-std::string LocateInTree(const pb::TextFormat::ParseInfoTree* tree,
-                         const pb::Descriptor* root, const std::string& path) {
+std::string LocateInTree(const pb::TextFormat::ParseInfoTree* tree, const pb::Descriptor* root,
+                         const std::string& path) {
   const pb::Descriptor* d = root;
   std::stringstream parts(path);
   std::string part;
@@ -172,10 +173,10 @@ void CollectRangeViolations(const pb::Message& m, const std::string& prefix,
     const Range& bounds = f->options().GetExtension(range);
     double v = NumericValue(m, f);
     if (!(v >= bounds.min() && v <= bounds.max())) {  // also rejects NaN
-      out.push_back({path,
-                     "a value in [" + FormatNumber(bounds.min()) + ", " +
-                         FormatNumber(bounds.max()) + "]",
-                     FormatNumber(v)});
+      out.push_back(
+          {path,
+           "a value in [" + FormatNumber(bounds.min()) + ", " + FormatNumber(bounds.max()) + "]",
+           FormatNumber(v)});
     }
   }
 }
@@ -196,9 +197,12 @@ bool DiffersFromDefault(const pb::Message& m, const pb::Message& d, const pb::Fi
 
 // The GA's breeding fields, which mean nothing to CMA-ES (the cma_es block sizes and breeds its
 // generations), like the init spread that sigma0 replaces.
-constexpr const char* kGaOnlyFields[] = {"population", "selection", "padding",
+constexpr const char* kGaOnlyFields[] = {"population",
+                                         "selection",
+                                         "padding",
                                          "individual_mutation_probability",
-                                         "gene_mutation_probability", "gene_mutation_sigma"};
+                                         "gene_mutation_probability",
+                                         "gene_mutation_sigma"};
 
 void CollectAlgorithmViolations(const Setup& s, std::vector<Violation>& out) {
   const Evolution& e = s.evolution();
@@ -240,8 +244,10 @@ void CollectAlgorithmViolations(const Setup& s, std::vector<Violation>& out) {
   if (c.lambda() == 1)
     out.push_back({"evolution.cma_es.lambda", "0 (4 + floor(3 ln n)) or at least 2", "1"});
   if (!(c.sigma0() > 0))
-    out.push_back({"evolution.cma_es.sigma0", "a step size greater than 0 (in units of each "
-                   "gene's range)", FormatNumber(c.sigma0())});
+    out.push_back({"evolution.cma_es.sigma0",
+                   "a step size greater than 0 (in units of each "
+                   "gene's range)",
+                   FormatNumber(c.sigma0())});
   if (c.lambda() != 0 && c.mu() > c.lambda())
     out.push_back({"evolution.cma_es.mu",
                    "at most evolution.cma_es.lambda (" + std::to_string(c.lambda()) + ")",
@@ -249,16 +255,16 @@ void CollectAlgorithmViolations(const Setup& s, std::vector<Violation>& out) {
   if (c.restarts() == CmaEs::RESTARTS_UNSPECIFIED)
     out.push_back({"evolution.cma_es.restarts", "NONE, IPOP or BIPOP", "RESTARTS_UNSPECIFIED"});
   if (c.restart_mean() == CmaEs::RESTART_MEAN_UNSPECIFIED)
-    out.push_back({"evolution.cma_es.restart_mean", "INITIAL or UNIFORM",
-                   "RESTART_MEAN_UNSPECIFIED"});
+    out.push_back(
+        {"evolution.cma_es.restart_mean", "INITIAL or UNIFORM", "RESTART_MEAN_UNSPECIFIED"});
 }
 
 void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
   if (s.evolution().selection() > s.evolution().population())
-    out.push_back({"evolution.selection",
-                   "at most evolution.population (" +
-                       std::to_string(s.evolution().population()) + ")",
-                   std::to_string(s.evolution().selection())});
+    out.push_back(
+        {"evolution.selection",
+         "at most evolution.population (" + std::to_string(s.evolution().population()) + ")",
+         std::to_string(s.evolution().selection())});
   if (s.controller().sine().min_frequency_hz() >= s.controller().sine().max_frequency_hz())
     out.push_back({"controller.sine.min_frequency_hz",
                    "less than controller.sine.max_frequency_hz (" +
@@ -278,18 +284,20 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
   if (s.simulation().floor().type() == Floor::TYPE_UNSPECIFIED)
     out.push_back({"simulation.floor.type", "FLAT or ROUGH", "TYPE_UNSPECIFIED"});
   if (s.simulation().floor().friction_model() == Floor::FRICTION_MODEL_UNSPECIFIED)
-    out.push_back({"simulation.floor.friction_model", "PYRAMID or BOX",
-                   "FRICTION_MODEL_UNSPECIFIED"});
+    out.push_back(
+        {"simulation.floor.friction_model", "PYRAMID or BOX", "FRICTION_MODEL_UNSPECIFIED"});
   if (s.evolution().padding() == Evolution::PADDING_UNSPECIFIED)
     out.push_back({"evolution.padding", "CROSSOVER or COPY", "PADDING_UNSPECIFIED"});
   if (s.evolution().init().type() == Init::TYPE_UNSPECIFIED)
     out.push_back({"evolution.init.type", "GAUSSIAN, CONTROLLER, GENOME_FILE or RUN_BEST",
                    "TYPE_UNSPECIFIED"});
-  if (s.evolution().init().type() == Init::GENOME_FILE && s.evolution().init().genome_file().empty())
-    out.push_back({"evolution.init.genome_file", "a genome file when init.type is GENOME_FILE",
-                   "\"\""});
+  if (s.evolution().init().type() == Init::GENOME_FILE &&
+      s.evolution().init().genome_file().empty())
+    out.push_back(
+        {"evolution.init.genome_file", "a genome file when init.type is GENOME_FILE", "\"\""});
   if (s.evolution().init().type() == Init::RUN_BEST && s.evolution().init().run().empty())
-    out.push_back({"evolution.init.run", "a run name or number when init.type is RUN_BEST", "\"\""});
+    out.push_back(
+        {"evolution.init.run", "a run name or number when init.type is RUN_BEST", "\"\""});
   CollectAlgorithmViolations(s, out);
   // Randomization ranges: every Interval that is set must have min <= max.
   if (s.has_randomization()) {
@@ -301,9 +309,10 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
       if (!r.GetReflection()->HasField(r, f)) continue;
       const auto& range = static_cast<const Interval&>(r.GetReflection()->GetMessage(r, f));
       if (!(range.min() <= range.max()))
-        out.push_back({"randomization." + f->name() + ".min",
-                       "at most randomization." + f->name() + ".max (" + FormatNumber(range.max()) + ")",
-                       FormatNumber(range.min())});
+        out.push_back(
+            {"randomization." + f->name() + ".min",
+             "at most randomization." + f->name() + ".max (" + FormatNumber(range.max()) + ")",
+             FormatNumber(range.min())});
     }
     if (s.randomization().has_sine_start_phase()) {
       const Interval& phase = s.randomization().sine_start_phase();
@@ -311,21 +320,22 @@ void CollectRuleViolations(const Setup& s, std::vector<Violation>& out) {
         out.push_back({"randomization.sine_start_phase", "a range within [-1, 1] cycles",
                        "[" + FormatNumber(phase.min()) + ", " + FormatNumber(phase.max()) + "]"});
     }
-    if (s.randomization().has_gyro_noise_rad_s() && !(s.randomization().gyro_noise_rad_s().min() >= 0))
+    if (s.randomization().has_gyro_noise_rad_s() &&
+        !(s.randomization().gyro_noise_rad_s().min() >= 0))
       out.push_back({"randomization.gyro_noise_rad_s.min", "a standard deviation >= 0",
                      FormatNumber(s.randomization().gyro_noise_rad_s().min())});
     for (double step : s.randomization().step_seconds())
       if (!(step >= 0.005 && step <= 0.02))
-        out.push_back({"randomization.step_seconds", "steps in [0.005, 0.02] (§3.4.5)",
-                       FormatNumber(step)});
+        out.push_back(
+            {"randomization.step_seconds", "steps in [0.005, 0.02] (§3.4.5)", FormatNumber(step)});
   }
   if (s.evaluation().aggregate() == Evaluation::AGGREGATE_UNSPECIFIED)
     out.push_back({"evaluation.aggregate", "MEAN, MIN or QUANTILE", "AGGREGATE_UNSPECIFIED"});
   if (s.servo().model() == ServoModel::MODEL_UNSPECIFIED)
     out.push_back({"servo.model", "IDEAL or AX12", "MODEL_UNSPECIFIED"});
   if (s.controller().neural().coupling() == NeuralParams::COUPLING_UNSPECIFIED)
-    out.push_back({"controller.neural.coupling", "NONE, HARMONIC or FOOT_CONTACT",
-                   "COUPLING_UNSPECIFIED"});
+    out.push_back(
+        {"controller.neural.coupling", "NONE, HARMONIC or FOOT_CONTACT", "COUPLING_UNSPECIFIED"});
 }
 
 Status Validate(const Setup& setup, const std::string& origin, const Locations* where,
@@ -467,11 +477,8 @@ Status SetScalar(pb::Message& m, const pb::FieldDescriptor* f, const std::string
       r->SetEnum(&m, f, e);
       return Status::Ok();
     }
-    case pb::FieldDescriptor::CPPTYPE_STRING:
-      r->SetString(&m, f, value);
-      return Status::Ok();
-    case pb::FieldDescriptor::CPPTYPE_MESSAGE:
-      break;
+    case pb::FieldDescriptor::CPPTYPE_STRING: r->SetString(&m, f, value); return Status::Ok();
+    case pb::FieldDescriptor::CPPTYPE_MESSAGE: break;
   }
   return bad("a scalar field");
 }
@@ -484,8 +491,7 @@ std::vector<std::string> OverridePaths(const std::vector<std::string>& overrides
 
 // ---- printing ----------------------------------------------------------------------------
 
-void PrintScalar(const pb::Message& m, const pb::FieldDescriptor* f, int index,
-                 std::string& out) {
+void PrintScalar(const pb::Message& m, const pb::FieldDescriptor* f, int index, std::string& out) {
   const pb::Reflection* r = m.GetReflection();
   bool rep = index >= 0;
   switch (f->cpp_type()) {
@@ -528,8 +534,7 @@ void PrintScalar(const pb::Message& m, const pb::FieldDescriptor* f, int index,
       out += '"';
       break;
     }
-    case pb::FieldDescriptor::CPPTYPE_MESSAGE:
-      break;
+    case pb::FieldDescriptor::CPPTYPE_MESSAGE: break;
   }
 }
 
@@ -659,8 +664,8 @@ Status ApplyOverride(Setup& setup, const std::string& assignment) {
     const pb::FieldDescriptor* f = d->FindFieldByName(parts[i]);
     std::string here = walked.empty() ? parts[i] : walked + "." + parts[i];
     if (f == nullptr)
-      return MakeError("--set " + assignment + ": " + here + ": unknown field; expected one of: " +
-                       FieldList(d));
+      return MakeError("--set " + assignment + ": " + here +
+                       ": unknown field; expected one of: " + FieldList(d));
     bool last = i + 1 == parts.size();
     if (f->is_map()) {
       // controller.pose.angles_rad.r_knee=0.3
@@ -683,8 +688,9 @@ Status ApplyOverride(Setup& setup, const std::string& assignment) {
     if (f->is_repeated()) {
       if (last && f->cpp_type() != pb::FieldDescriptor::CPPTYPE_MESSAGE)
         return SetRepeated(*m, f, value, assignment);
-      return MakeError("--set " + assignment + ": " + here +
-                       " is a repeated field of messages and cannot be set with --set; edit the file");
+      return MakeError(
+          "--set " + assignment + ": " + here +
+          " is a repeated field of messages and cannot be set with --set; edit the file");
     }
     if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
       if (last)
@@ -708,7 +714,8 @@ namespace {
 // ranges are in: a suite file is read for its ranges alone and names no controller.
 Status ValidateRangesFitController(const Setup& setup, const std::string& origin) {
   if (setup.randomization().has_sine_start_phase() && setup.controller().type() != "sine") {
-    return MakeError(origin + ": randomization.sine_start_phase: expected controller.type "
+    return MakeError(origin +
+                     ": randomization.sine_start_phase: expected controller.type "
                      "\"sine\" (it shifts the sine controller's pattern), got controller.type \"" +
                      setup.controller().type() + "\"");
   }
@@ -849,8 +856,8 @@ std::string SetupToText(const Setup& setup) {
 std::string SetupHash(const Setup& setup) {
   std::string text = SetupToText(setup);
   char buf[40];
-  std::snprintf(buf, sizeof(buf), "%016" PRIx64 "%016" PRIx64,
-                Fnv1a64(text, kFnv1a64OffsetBasis), Fnv1a64(text, kSecondOffsetBasis));
+  std::snprintf(buf, sizeof(buf), "%016" PRIx64 "%016" PRIx64, Fnv1a64(text, kFnv1a64OffsetBasis),
+                Fnv1a64(text, kSecondOffsetBasis));
   return buf;
 }
 

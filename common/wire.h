@@ -32,9 +32,9 @@ inline constexpr size_t kMaxMessageBytes = size_t{4} << 20;
 inline constexpr int64_t kTransportMaxMessageBytes = int64_t{16} << 20;
 
 // ZeroMQ high-water marks: messages queued before sends block or drop. The master's is per
-// connection: an honest worker has at most kMaxSessionItems (master/scheduler/scheduler.h) results and
-// a heartbeat in flight, so 10,000 never drop one of its, while a flooding peer is held to bounded
-// memory (ZeroMQ stops reading it). A worker holds a few items at a time.
+// connection: an honest worker has at most kMaxSessionItems (master/scheduler/scheduler.h) results
+// and a heartbeat in flight, so 10,000 never drop one of its, while a flooding peer is held to
+// bounded memory (ZeroMQ stops reading it). A worker holds a few items at a time.
 inline constexpr int kMasterQueueLimit = 10000;
 inline constexpr int kWorkerQueueLimit = 100000;
 

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <optional>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 #include <zmq.hpp>
@@ -33,10 +33,10 @@ struct Options {
   double timeout_seconds = 5;
   bool json = false, csv = false, summary = false;
   std::string run, out;
-  bool mean = false;                    // best --mean
+  bool mean = false;                   // best --mean
   std::optional<uint64_t> generation;  // best --generation
   std::vector<std::string> assignments;
-  std::string keys_dir, server_key, key;  // CURVE (common/auth/keys.h)
+  std::string keys_dir, server_key, key;                  // CURVE (common/auth/keys.h)
   std::vector<std::string> worker_names, operator_names;  // keygen
 };
 
@@ -73,8 +73,8 @@ Result<wire::ControlReply> Ask(const Options& o, const std::string& endpoint,
   } catch (const zmq::error_t& e) {
     return MakeError("cannot connect to " + endpoint + ": " + e.what());
   }
-  request.set_id(static_cast<uint64_t>(
-      std::chrono::steady_clock::now().time_since_epoch().count()));
+  request.set_id(
+      static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
   wire::Envelope e;
   *e.mutable_control_request() = request;
   const std::string bytes = net::Encode(e);
@@ -96,7 +96,7 @@ Result<wire::ControlReply> Ask(const Options& o, const std::string& endpoint,
   return MakeError("no reply from a master at " + endpoint + " within " +
                    std::to_string(static_cast<int>(timeout_seconds)) + " s" +
                    (*keys ? " (a master that does not admit this key never answers)"
-                           : " (a master started with --keys answers only clients with keys)"));
+                          : " (a master started with --keys answers only clients with keys)"));
 }
 
 Result<std::string> MasterEndpoint(const Options& o) {
@@ -178,7 +178,8 @@ Result<Json> RunDocument(const Options& o, wire::ControlRequest::Command command
     if (!reply.ok()) return reply.error();
     if (!reply->ok()) return MakeError(reply->error());
     auto parsed = ParseJson(reply->json());
-    if (!parsed.ok()) return MakeError("bad reply from " + o.master + ": " + parsed.error().message);
+    if (!parsed.ok())
+      return MakeError("bad reply from " + o.master + ": " + parsed.error().message);
     return parsed;
   }
   auto db = OpenDb(o);
@@ -302,17 +303,20 @@ int Keygen(Options o) {
       o.operator_names = {"operator"};
     }
   } else if (o.worker_names.empty() && o.operator_names.empty()) {
-    return Fail(o.out + " has its server keys already: name the keys to add with --worker NAME "
-                "or --operator NAME", 2);
+    return Fail(o.out +
+                    " has its server keys already: name the keys to add with --worker NAME "
+                    "or --operator NAME",
+                2);
   }
-  for (const auto& [names, sub] : {std::pair{&o.worker_names, "workers"},
-                                   std::pair{&o.operator_names, "operators"}}) {
+  for (const auto& [names, sub] :
+       {std::pair{&o.worker_names, "workers"}, std::pair{&o.operator_names, "operators"}}) {
     for (const std::string& name : *names) {
       if (name.empty() || name == "server" || name.find_first_of("/\\. ") != std::string::npos)
         return Fail("keygen: key name '" + name + "': expected letters, digits, - or _", 2);
       if (simloid::Status s = make(dir / sub, name); !s.ok()) return Fail(s.error().message, 2);
       std::printf("%s: admitted as %s; give %s and server.key to that client\n",
-                  (dir / sub / (name + ".key")).c_str(), std::string(sub).substr(0, std::string(sub).size() - 1).c_str(),
+                  (dir / sub / (name + ".key")).c_str(),
+                  std::string(sub).substr(0, std::string(sub).size() - 1).c_str(),
                   (dir / (name + ".key_secret")).c_str());
     }
   }
@@ -333,9 +337,8 @@ int ExportSetup(const Options& o) {
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) return Fail(o.out + ": cannot create the folder: " + ec.message(), 2);
-  auto files = WriteSetupFilesInto(*setup, o.out, [&](const std::string& hash) {
-    return (*store)->File(hash);
-  });
+  auto files = WriteSetupFilesInto(*setup, o.out,
+                                   [&](const std::string& hash) { return (*store)->File(hash); });
   if (!files) return Fail(files.error().message);
   const fs::path setup_path = fs::path(o.out) / "setup.pbtxt";
   std::ofstream out(setup_path);
@@ -363,8 +366,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--keys", o.keys_dir,
                  "CURVE keys: DIR/server.key and DIR/operator.key_secret (evo-ctl keygen)");
-  app.add_option("--server-key", o.server_key, "The master's public key file (instead of DIR/server.key)");
-  app.add_option("--key", o.key, "This operator's key pair file (instead of DIR/operator.key_secret)");
+  app.add_option("--server-key", o.server_key,
+                 "The master's public key file (instead of DIR/server.key)");
+  app.add_option("--key", o.key,
+                 "This operator's key pair file (instead of DIR/operator.key_secret)");
 
   int code = 0;
   auto* status = app.add_subcommand("status", "Runs, their progress and the attached workers");
@@ -403,7 +408,8 @@ int main(int argc, char** argv) {
 
   auto* history = app.add_subcommand("history", "Best, mean and min fitness per generation");
   history->add_option("RUN", o.run, "Run name or number")->required();
-  history->add_flag("--csv", o.csv, "CSV with header generation,best,mean,min,sigma,evaluations (the default)");
+  history->add_flag("--csv", o.csv,
+                    "CSV with header generation,best,mean,min,sigma,evaluations (the default)");
   history->add_flag("--json", o.json,
                     "JSON: {run, run_id, generations: [{generation, best, mean, min, sigma, "
                     "evaluations}]}");
@@ -413,14 +419,17 @@ int main(int argc, char** argv) {
 
   // The viewers (master/web): read the file only.
   web::ServeOptions serve_options;
-  auto* serve = app.add_subcommand("serve", "Web view of the runs in --db (read-only; GET pages only)");
+  auto* serve =
+      app.add_subcommand("serve", "Web view of the runs in --db (read-only; GET pages only)");
   serve->add_option("--http", serve_options.http, "HOST:PORT to listen on (port 0 = any free port)")
       ->capture_default_str();
-  serve->add_option("--url-file", serve_options.url_file, "Write http://HOST:PORT here once listening");
+  serve->add_option("--url-file", serve_options.url_file,
+                    "Write http://HOST:PORT here once listening");
   serve->add_option("--replay-cache", serve_options.cache_dir,
                     "Folder for replays made by evo-worker (default ~/.cache/simloid/replays)");
-  serve->add_option("--replay-wall-limit", serve_options.replay_wall_limit_seconds,
-                    "Seconds one replay may take before evo-worker is killed")
+  serve
+      ->add_option("--replay-wall-limit", serve_options.replay_wall_limit_seconds,
+                   "Seconds one replay may take before evo-worker is killed")
       ->capture_default_str();
   serve->callback([&] {
     serve_options.db = o.db;
@@ -428,10 +437,13 @@ int main(int argc, char** argv) {
   });
 
   web::ReportOptions report_options;
-  auto* report = app.add_subcommand("report", "A self-contained HTML report of a run (opens from disk)");
+  auto* report =
+      app.add_subcommand("report", "A self-contained HTML report of a run (opens from disk)");
   report->add_option("RUN", report_options.run, "Run name or number")->required();
-  report->add_option("--out", report_options.out, "Folder to write index.html and its files into")->required();
-  report->add_option("--replay-cache", report_options.cache_dir, "Folder for replays made by evo-worker");
+  report->add_option("--out", report_options.out, "Folder to write index.html and its files into")
+      ->required();
+  report->add_option("--replay-cache", report_options.cache_dir,
+                     "Folder for replays made by evo-worker");
   report->callback([&] {
     report_options.db = o.db;
     code = web::Report(report_options);
@@ -445,8 +457,9 @@ int main(int argc, char** argv) {
   plot->add_flag("--log-x", log_x, "Generations on a log scale");
   plot->callback([&] { code = web::Plot(o.db, o.run, svg_path, log_x); });
   auto* keygen = app.add_subcommand(
-      "keygen", "Make CURVE keys for evo-master --keys DIR: the master's pair, and one pair per "
-                "worker and operator");
+      "keygen",
+      "Make CURVE keys for evo-master --keys DIR: the master's pair, and one pair per "
+      "worker and operator");
   keygen->add_option("--out", o.out, "The key directory (created if missing)")->required();
   keygen->add_option("--worker", o.worker_names,
                      "Add a worker key of this name (repeatable; a new DIR gets 'worker')");

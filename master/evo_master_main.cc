@@ -7,9 +7,9 @@
 #include <fstream>
 #include <memory>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "common/setup_cli.h"
 #include "common/setup_loader.h"
@@ -46,8 +46,9 @@ int main(int argc, char** argv) {
   app.add_option("--db", options.db_path, "The evolution database (created if missing)")
       ->required();
   simloid::AddSetupOptions(app, setup_cli, /*required=*/false);
-  app.add_option("--bind", options.bind,
-                 "Where workers connect (a cluster: tcp://*:5555 with --keys; port 0 = any free port)")
+  app.add_option(
+         "--bind", options.bind,
+         "Where workers connect (a cluster: tcp://*:5555 with --keys; port 0 = any free port)")
       ->capture_default_str();
   app.add_option("--keys", options.keys_dir,
                  "CURVE keys (evo-ctl keygen --out DIR): serve only clients whose public key is "
@@ -116,9 +117,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (added->finished) {
-      spdlog::info("run {} '{}' from this setup finished already in {}: not running it again "
-                   "(it would repeat its results; --set name=NEW runs a copy)",
-                   added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
+      spdlog::info(
+          "run {} '{}' from this setup finished already in {}: not running it again "
+          "(it would repeat its results; --set name=NEW runs a copy)",
+          added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);
     } else if (added->resumed) {
       spdlog::info("run {} '{}' from this setup is already in {}: resuming it, not adding another",
                    added->id, setup->name().empty() ? "run" : setup->name(), options.db_path);

@@ -64,9 +64,12 @@ std::vector<std::string> AssetNames() {
 
 Result<std::string> ThreeJsFile(std::string_view name) {
   std::string path;
-  if (name == "three.min.js") path = SIMLOID_THREE_JS;
-  else if (name == "OrbitControls.js") path = SIMLOID_ORBIT_CONTROLS_JS;
-  else return MakeError(std::string(name) + ": not a three.js file");
+  if (name == "three.min.js")
+    path = SIMLOID_THREE_JS;
+  else if (name == "OrbitControls.js")
+    path = SIMLOID_ORBIT_CONTROLS_JS;
+  else
+    return MakeError(std::string(name) + ": not a three.js file");
   std::ifstream in(path, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();
@@ -133,15 +136,16 @@ Result<std::string> RenderPage(const Page& page, AssetMode mode) {
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-      "<title>" + Escape(page.title) + "</title>";
+      "<title>" +
+      Escape(page.title) + "</title>";
   if (mode == AssetMode::kInline) {
     html += "<style>" + std::string(Asset("app.css")) + "</style>";
   } else {
     html += "<link rel=\"stylesheet\" href=\"" + prefix + "app.css\">";
   }
-  html += "</head><body><header class=\"top\"><a class=\"brand\" href=\"" +
-          Escape(page.home_href) + "\">Simloid Evo</a><span class=\"crumbs\">" +
-          page.crumbs_html + "</span></header>\n<main>" + page.body_html + "</main>\n";
+  html += "</head><body><header class=\"top\"><a class=\"brand\" href=\"" + Escape(page.home_href) +
+          "\">Simloid Evo</a><span class=\"crumbs\">" + page.crumbs_html +
+          "</span></header>\n<main>" + page.body_html + "</main>\n";
   for (const std::string& name : page.scripts) {
     if (mode != AssetMode::kInline) {
       html += "<script src=\"" + prefix + name + "\"></script>\n";
@@ -190,8 +194,10 @@ std::string SvgLinePlot(const std::vector<Series>& series, const std::vector<Mar
                     "\" font-family=\"DejaVu Sans, sans-serif\" font-size=\"11\">";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>";
   if (!o.title.empty())
-    svg += "<text x=\"" + Num(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"600\" "
-           "class=\"plot-title\">" + Escape(o.title) + "</text>";
+    svg += "<text x=\"" + Num(ml) +
+           "\" y=\"18\" font-size=\"13\" font-weight=\"600\" "
+           "class=\"plot-title\">" +
+           Escape(o.title) + "</text>";
   svg += "<g class=\"grid\" stroke=\"#e6e9ed\">";
   std::string labels;
   for (double v : Ticks(ymin, ymax, 5)) {
@@ -207,9 +213,9 @@ std::string SvgLinePlot(const std::vector<Series>& series, const std::vector<Mar
   } else {
     xticks = Ticks(xmin, xmax, 8);
     if (o.integer_x)
-      xticks.erase(std::remove_if(xticks.begin(), xticks.end(),
-                                  [](double v) { return v != std::floor(v); }),
-                   xticks.end());
+      xticks.erase(
+          std::remove_if(xticks.begin(), xticks.end(), [](double v) { return v != std::floor(v); }),
+          xticks.end());
   }
   for (double v : xticks) {
     const double px = o.log_x ? ml + (std::log10(v + 1) - xmin) / (xmax - xmin) * pw
@@ -221,14 +227,15 @@ std::string SvgLinePlot(const std::vector<Series>& series, const std::vector<Mar
               "\" text-anchor=\"middle\" fill=\"#444\">" + Label(v) + "</text>";
   }
   svg += "</g>" + labels;
-  svg += "<rect x=\"" + Num(ml) + "\" y=\"" + Num(mt) + "\" width=\"" + Num(pw) +
-         "\" height=\"" + Num(ph) + "\" fill=\"none\" stroke=\"#b9c1c9\"/>";
+  svg += "<rect x=\"" + Num(ml) + "\" y=\"" + Num(mt) + "\" width=\"" + Num(pw) + "\" height=\"" +
+         Num(ph) + "\" fill=\"none\" stroke=\"#b9c1c9\"/>";
   svg += "<text x=\"" + Num(ml + pw / 2) + "\" y=\"" + Num(H - 8) +
          "\" text-anchor=\"middle\" fill=\"#555\" class=\"axis-label\">" + Escape(o.x_label) +
          "</text>";
-  svg += "<text x=\"14\" y=\"" + Num(mt + ph / 2) + "\" text-anchor=\"middle\" fill=\"#555\" "
-         "class=\"axis-label\" transform=\"rotate(-90 14 " + Num(mt + ph / 2) + ")\">" +
-         Escape(o.y_label) + "</text>";
+  svg += "<text x=\"14\" y=\"" + Num(mt + ph / 2) +
+         "\" text-anchor=\"middle\" fill=\"#555\" "
+         "class=\"axis-label\" transform=\"rotate(-90 14 " +
+         Num(mt + ph / 2) + ")\">" + Escape(o.y_label) + "</text>";
   for (const Marker& m : markers) {
     const double px = sx(m.x);
     svg += "<line class=\"event\" data-event=\"" + Escape(m.label) + "\" x1=\"" + Num(px) +

@@ -33,9 +33,9 @@ enum class AssetMode {
 
 struct Page {
   std::string title;
-  std::string crumbs_html;          // after the brand in the header bar
-  std::string body_html;            // inside <main>
-  std::vector<std::string> scripts; // asset names, in order, after the body
+  std::string crumbs_html;           // after the brand in the header bar
+  std::string body_html;             // inside <main>
+  std::vector<std::string> scripts;  // asset names, in order, after the body
   std::string home_href = "/";
 };
 // The whole document. kInline fails only when a three.js file cannot be read.
@@ -53,7 +53,7 @@ struct Marker {
 };
 struct PlotOptions {
   std::string title, x_label, y_label, note;
-  bool log_x = false;  // positions log10(x + 1), so generation 0 stays on the axis
+  bool log_x = false;      // positions log10(x + 1), so generation 0 stays on the axis
   bool integer_x = false;  // ticks on whole numbers only (generations)
   int width = 960, height = 380;
 };

@@ -41,7 +41,8 @@ std::string Certificate(const KeyPair& pair, bool with_secret) {
   std::time_t now = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S", std::gmtime(&now));
-  std::string text = "#   ****  Generated on " + std::string(when) + " UTC by evo-ctl keygen  ****\n";
+  std::string text =
+      "#   ****  Generated on " + std::string(when) + " UTC by evo-ctl keygen  ****\n";
   text += with_secret ? "#   ZeroMQ CURVE **Secret** Certificate\n"
                         "#   DO NOT PROVIDE THIS FILE TO OTHER USERS nor change its permissions.\n"
                       : "#   ZeroMQ CURVE Public Certificate\n"
@@ -175,9 +176,9 @@ Result<std::optional<ClientKeys>> LoadClientKeys(const std::string& keys_dir,
     return std::optional<ClientKeys>();
   const fs::path dir(keys_dir);
   const fs::path server = !server_key_file.empty() ? fs::path(server_key_file)
-                          : !keys_dir.empty()     ? dir / "server.key"
-                                                  : fs::path();
-  const fs::path own = !key_file.empty()  ? fs::path(key_file)
+                          : !keys_dir.empty()      ? dir / "server.key"
+                                                   : fs::path();
+  const fs::path own = !key_file.empty()   ? fs::path(key_file)
                        : !keys_dir.empty() ? dir / (default_name + ".key_secret")
                                            : fs::path();
   if (server.empty()) return MakeError("--key needs the master's public key: --server-key FILE");

@@ -14,13 +14,16 @@ constexpr char kZapEndpoint[] = "inproc://zeromq.zap.01";
 std::string Z85(const zmq::message_t& binary_key) {
   if (binary_key.size() != 32) return std::string();
   char out[kZ85KeyLength + 1] = {};
-  if (!zmq_z85_encode(out, static_cast<const uint8_t*>(binary_key.data()), 32)) return std::string();
+  if (!zmq_z85_encode(out, static_cast<const uint8_t*>(binary_key.data()), 32))
+    return std::string();
   return out;
 }
 
 }  // namespace
 
-std::string MakeUserId(const Admitted& who) { return std::string(RoleName(who.role)) + ":" + who.name; }
+std::string MakeUserId(const Admitted& who) {
+  return std::string(RoleName(who.role)) + ":" + who.name;
+}
 
 std::optional<Admitted> ParseUserId(const std::string& user_id) {
   for (Role role : {Role::kWorker, Role::kOperator}) {
@@ -78,8 +81,12 @@ void ZapHandler::Serve() {
       }
       std::vector<zmq::const_buffer> reply = {
           zmq::str_buffer("1.0"),
-          request.size() > 1 ? zmq::buffer(request[1].data(), request[1].size()) : zmq::str_buffer(""),
-          zmq::buffer(status), zmq::buffer(text), zmq::buffer(user_id), zmq::str_buffer("")};
+          request.size() > 1 ? zmq::buffer(request[1].data(), request[1].size())
+                             : zmq::str_buffer(""),
+          zmq::buffer(status),
+          zmq::buffer(text),
+          zmq::buffer(user_id),
+          zmq::str_buffer("")};
       zmq::send_multipart(socket_, reply);
       if (status == "200") {
         admitted_.fetch_add(1);

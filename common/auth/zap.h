@@ -23,7 +23,8 @@ namespace simloid::auth {
 class ZapHandler {
  public:
   // Binds the handler in `ctx` and starts its thread.
-  static Result<std::unique_ptr<ZapHandler>> Start(zmq::context_t& ctx, std::shared_ptr<KeyRing> keys);
+  static Result<std::unique_ptr<ZapHandler>> Start(zmq::context_t& ctx,
+                                                   std::shared_ptr<KeyRing> keys);
   ~ZapHandler();
 
   uint64_t admitted() const { return admitted_.load(); }

@@ -19,8 +19,8 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 #include <zmq.hpp>
 
 #include "common/setup_loader.h"
@@ -43,8 +43,8 @@ uint64_t DurableEvaluations(const std::string& db, const std::string& run) {
 
 // A group of in-process clients on one thread: each socket says hello with `credit` and
 // answers every Work with a Result at once.
-void ClientGroup(const std::string& endpoint, int sockets, uint32_t credit,
-                 std::atomic<bool>& stop, std::atomic<uint64_t>& acks) {
+void ClientGroup(const std::string& endpoint, int sockets, uint32_t credit, std::atomic<bool>& stop,
+                 std::atomic<uint64_t>& acks) {
   zmq::context_t ctx(1);
   std::vector<zmq::socket_t> socks;
   for (int k = 0; k < sockets; ++k) {
@@ -104,9 +104,11 @@ int Capacity(const fs::path& dir, int clients, int threads, uint32_t credit, uin
   auto setup = LoadSetup({});
   if (!setup.ok()) return 1;
   setup->set_name("capacity");
-  for (const std::string& o : std::vector<std::string>{"controller.type=sine", "controller.sine.harmonics=1", "task.type=sphere",
-        "evolution.population=" + std::to_string(population),
-        "evolution.selection=" + std::to_string(selection), "evolution.max_generations=100000000"}) {
+  for (const std::string& o : std::vector<std::string>{
+           "controller.type=sine", "controller.sine.harmonics=1", "task.type=sphere",
+           "evolution.population=" + std::to_string(population),
+           "evolution.selection=" + std::to_string(selection),
+           "evolution.max_generations=100000000"}) {
     if (Status s = ApplyOverride(*setup, o); !s.ok()) {
       std::fprintf(stderr, "%s\n", s.error().message.c_str());
       return 1;
@@ -194,7 +196,8 @@ int Scaling(const fs::path& dir, const std::string& bin, int rounds, double wind
                           "evolution { population: 50 selection: 10 max_generations: 1000000 "
                           "init { type: GAUSSIAN sigma: 0.1 } }\n";
   const std::string endpoint = "tcp://127.0.0.1:" + std::to_string(47000 + getpid() % 1000);
-  const pid_t master = Spawn({bin + "/evo-master", "--db", db, "--setup", setup, "--bind", endpoint});
+  const pid_t master =
+      Spawn({bin + "/evo-master", "--db", db, "--setup", setup, "--bind", endpoint});
   auto worker = [&](const char* name) {
     return Spawn({bin + "/evo-worker", "--master", endpoint, "--jobs", "1", "--name", name});
   };
@@ -219,11 +222,12 @@ int Scaling(const fs::path& dir, const std::string& bin, int rounds, double wind
   Stop(master);
   one /= rounds;
   two /= rounds;
-  std::printf("scaling: physics episodes of %.1f s (+1 s init), %d alternating rounds of %.0f s: "
-              "1 worker %.2f evals/s, 2 workers %.2f evals/s: %.2fx (goal 1.9x); "
-              "%u cores, load average %s before, %s after\n",
-              episode_seconds, rounds, window, one, two, one > 0 ? two / one : 0.0,
-              std::thread::hardware_concurrency(), load_before.c_str(), LoadAverage().c_str());
+  std::printf(
+      "scaling: physics episodes of %.1f s (+1 s init), %d alternating rounds of %.0f s: "
+      "1 worker %.2f evals/s, 2 workers %.2f evals/s: %.2fx (goal 1.9x); "
+      "%u cores, load average %s before, %s after\n",
+      episode_seconds, rounds, window, one, two, one > 0 ? two / one : 0.0,
+      std::thread::hardware_concurrency(), load_before.c_str(), LoadAverage().c_str());
   return 0;
 }
 
@@ -241,7 +245,8 @@ int main(int argc, char** argv) {
   app.add_option("--credit", credit, "Items each client may hold")->capture_default_str();
   app.add_option("--population", population)->capture_default_str();
   app.add_option("--selection", selection)->capture_default_str();
-  app.add_option("--seconds", seconds, "Measured window of the capacity test")->capture_default_str();
+  app.add_option("--seconds", seconds, "Measured window of the capacity test")
+      ->capture_default_str();
   app.add_option("--scaling-seconds", scaling_seconds, "Measured window per worker count")
       ->capture_default_str();
   app.add_option("--rounds", rounds, "Alternating 1-worker/2-worker rounds")->capture_default_str();

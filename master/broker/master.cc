@@ -88,7 +88,8 @@ Result<std::unique_ptr<Master>> Master::Create(const MasterOptions& options) {
 
 // Endpoints only this machine can reach: serving them without keys exposes nothing.
 static bool IsLoopback(const std::string& endpoint) {
-  for (const char* prefix : {"ipc://", "inproc://", "tcp://127.", "tcp://localhost:", "tcp://[::1]:"})
+  for (const char* prefix :
+       {"ipc://", "inproc://", "tcp://127.", "tcp://localhost:", "tcp://[::1]:"})
     if (endpoint.rfind(prefix, 0) == 0) return true;
   return false;
 }
@@ -114,9 +115,10 @@ Status Master::Bind() {
                        "Give --keys DIR (made by `evo-ctl keygen --out DIR`), or --insecure on a "
                        "network where every host is trusted");
     }
-    spdlog::warn("listening on {} WITHOUT authentication (--insecure): any host that reaches "
-                 "it can submit results and pause, stop or change runs",
-                 options_.bind);
+    spdlog::warn(
+        "listening on {} WITHOUT authentication (--insecure): any host that reaches "
+        "it can submit results and pause, stop or change runs",
+        options_.bind);
   }
   try {
     socket_.set(zmq::sockopt::linger, 0);
@@ -167,7 +169,8 @@ Status Master::LoadRun(const store::RunRecord& stored) {
   if (SetupFileRefs(*setup).size() != SetupFileFields(*setup).size()) {
     auto files = BundleSetupFiles(*setup);
     if (!files.ok()) {
-      return MakeError(files.error().message + " (the run was added before setups carried "
+      return MakeError(files.error().message +
+                       " (the run was added before setups carried "
                        "their files, so they are read from its paths when it resumes)");
     }
     read_from_paths = std::move(*files);
@@ -241,10 +244,10 @@ Status Master::LoadRun(const store::RunRecord& stored) {
     }
     if (Status s = store_->UpdateRunSetup(record.id, record.setup_text, record.setup_hash); !s.ok())
       return s.error();
-    spdlog::warn("run {} '{}': its setup named {} file(s) by path (added before schema 5); read "
-                 "them now, they travel by content from here on (setup {} -> {})",
-                 record.id, record.name, read_from_paths.size(), stored.setup_hash,
-                 record.setup_hash);
+    spdlog::warn(
+        "run {} '{}': its setup named {} file(s) by path (added before schema 5); read "
+        "them now, they travel by content from here on (setup {} -> {})",
+        record.id, record.name, read_from_paths.size(), stored.setup_hash, record.setup_hash);
   }
   const int64_t id = record.id;
   scheduler_.AddRun(id, ModeOf(record.state), LimitsOf(run.setup));
@@ -265,8 +268,10 @@ Result<std::vector<double>> Master::StartingGenome(const Setup& setup) {
     auto g = IsFileRef(init.genome_file()) ? [&]() -> Result<std::vector<double>> {
       auto text = ReadSetupFile(init.genome_file(), "evolution.init.genome_file");
       if (!text.ok()) return text.error();
-      return ParseGenomeText(*text, "evolution.init.genome_file " + init.genome_file().substr(0, 19));
-    }() : ReadGenomeFile(init.genome_file());
+      return ParseGenomeText(*text,
+                             "evolution.init.genome_file " + init.genome_file().substr(0, 19));
+    }()
+        : ReadGenomeFile(init.genome_file());
     if (!g.ok()) return g.error();
     genome = std::move(*g);
   } else if (init.type() == Init::RUN_BEST) {
@@ -316,9 +321,10 @@ Result<Master::AddedRun> Master::AddOrResumeRun(const Setup& given) {
                    " is unfinished (" + store::StateName(r.state) + ", generation " +
                    std::to_string(r.generation) +
                    ") and its setup differs from this one (changed since, or another file): "
-                   "resume it with `evo-master --db " + options_.db_path +
-                   "` (no --setup; `evo-ctl --db " + options_.db_path + " stop " +
-                   std::to_string(r.id) + "` beside it ends it for good), or add this setup "
+                   "resume it with `evo-master --db " +
+                   options_.db_path + "` (no --setup; `evo-ctl --db " + options_.db_path +
+                   " stop " + std::to_string(r.id) +
+                   "` beside it ends it for good), or add this setup "
                    "as a run of another name (--set name=NEW)");
 }
 
@@ -404,7 +410,8 @@ Result<int64_t> Master::AddRun(const Setup& given) {
 
 // --- Generations. ---
 
-Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<evo::Individual> next) {
+Status Master::StartGeneration(LiveRun& run, uint64_t generation,
+                               std::vector<evo::Individual> next) {
   run.generation = generation;
   run.record.generation = generation;
   run.episode_seed = evo::EpisodeSeed(run.setup, generation);
@@ -420,8 +427,8 @@ Status Master::StartGeneration(LiveRun& run, uint64_t generation, std::vector<ev
   if (info.restarts > run.record.restarts) {
     Write(store_->AddEvent(run.record.id, "restart",
                            "restart " + std::to_string(info.restarts) + " at generation " +
-                               std::to_string(generation) + " after " + info.restart_reason +
-                               ", " + std::to_string(next.size()) + " individuals"));
+                               std::to_string(generation) + " after " + info.restart_reason + ", " +
+                               std::to_string(next.size()) + " individuals"));
     spdlog::info("run {} '{}': restart {} after {} ({} individuals)", run.record.id,
                  run.record.name, info.restarts, info.restart_reason, next.size());
   }
@@ -477,14 +484,13 @@ Status Master::CompleteGeneration(LiveRun& run) {
       genomes.push_back(i.genome);
     }
     const evo::GenerationStats stats = evo::Summarize(fitness);
-    const double seconds =
-        duration<double>(Clock::now() - run.generation_started).count();
+    const double seconds = duration<double>(Clock::now() - run.generation_started).count();
     const double rate = seconds > 0 ? run.generation_evaluations / seconds : 0;
     if (run.generation_evaluations > 0) {
-      run.record.evals_per_second = run.record.evals_per_second == 0
-                                        ? rate
-                                        : kEwmaWeight * rate +
-                                              (1 - kEwmaWeight) * run.record.evals_per_second;
+      run.record.evals_per_second =
+          run.record.evals_per_second == 0
+              ? rate
+              : kEwmaWeight * rate + (1 - kEwmaWeight) * run.record.evals_per_second;
     }
     store::GenerationRecord g;
     g.generation = run.generation;
@@ -708,7 +714,8 @@ bool Master::Authorized(const std::string& peer, zmq::message_t& frame, const wi
 void Master::BadInput(const std::string& peer, const std::string& why) {
   // Counters per peer, forgotten wholesale past kMaxTrackedBadPeers: routing ids are fresh for
   // every connection, so a crowd of one-message connections must not grow this map for good.
-  if (bad_messages_.size() >= kMaxTrackedBadPeers && !bad_messages_.count(peer)) bad_messages_.clear();
+  if (bad_messages_.size() >= kMaxTrackedBadPeers && !bad_messages_.count(peer))
+    bad_messages_.clear();
   const uint64_t count = ++bad_messages_[peer];
   // The kind of complaint: its words before the first number or parenthesis.
   const std::string kind = why.substr(0, why.find_first_of("0123456789("));
@@ -741,12 +748,8 @@ bool Master::LogAllowed(const std::string& kind) {
 void Master::Handle(const std::string& peer, const wire::Envelope& e) {
   const bool known = peers_.count(peer) > 0;
   switch (e.body_case()) {
-    case wire::Envelope::kHello:
-      HandleHello(peer, e.hello());
-      return;
-    case wire::Envelope::kControlRequest:
-      HandleControl(peer, e.control_request());
-      return;
+    case wire::Envelope::kHello: HandleHello(peer, e.hello()); return;
+    case wire::Envelope::kControlRequest: HandleControl(peer, e.control_request()); return;
     case wire::Envelope::kResult:
       // Only a session's own leases complete: a stranger (or a session the master forgot)
       // is told to say hello, and resends after its Welcome.
@@ -760,7 +763,8 @@ void Master::Handle(const std::string& peer, const wire::Envelope& e) {
         reply.mutable_setup_reply()->set_text(it->second);
         // The files travel with the setup (each registered when its run was added or loaded).
         auto parsed = ParseSetupText(it->second, "setup " + it->first);
-        for (const std::string& h : parsed.ok() ? SetupFileRefs(*parsed) : std::vector<std::string>{}) {
+        for (const std::string& h :
+             parsed.ok() ? SetupFileRefs(*parsed) : std::vector<std::string>{}) {
           auto content = ReadSetupFile(FileRef(h), "setup " + it->first);
           if (!content.ok()) continue;  // the worker reports the missing file
           auto* f = reply.mutable_setup_reply()->add_files();
@@ -777,8 +781,7 @@ void Master::Handle(const std::string& peer, const wire::Envelope& e) {
     case wire::Envelope::kGoodbye:
       if (known) HandleGoodbye(peer, e.goodbye());
       return;  // never answer a goodbye with rehello
-    case wire::Envelope::kHeartbeat:
-      break;
+    case wire::Envelope::kHeartbeat: break;
     default:
       BadInput(peer, "unexpected message type " + std::to_string(static_cast<int>(e.body_case())));
       return;
@@ -804,8 +807,8 @@ void Master::HandleHello(const std::string& id, const wire::Hello& hello) {
   p.last_heard = p.last_sent = Clock::now();
   p.first_seen = store::UnixNow();
   if (proven || LogAllowed("attached"))
-    spdlog::info("worker {} attached ({} pid {}, {}, credit {})", p.name, p.host, p.pid,
-                 p.build_id, scheduler_.credit(id));
+    spdlog::info("worker {} attached ({} pid {}, {}, credit {})", p.name, p.host, p.pid, p.build_id,
+                 scheduler_.credit(id));
   wire::Envelope w;
   w.mutable_welcome()->set_build_id(build::kBuildId);
   w.mutable_welcome()->set_heartbeat_ms(static_cast<uint32_t>(net::kHeartbeatInterval.count()));
@@ -1055,9 +1058,7 @@ void Master::HandleControl(const std::string& peer, const wire::ControlRequest& 
       if (state == store::RunState::kRunning) Dispatch();
       break;
     }
-    default:
-      r->set_ok(false);
-      r->set_error("unknown command");
+    default: r->set_ok(false); r->set_error("unknown command");
   }
   Send(peer, reply);
 }
@@ -1107,12 +1108,9 @@ Scheduler::Limits Master::LimitsOf(const Setup& setup) {
 
 RunMode Master::ModeOf(store::RunState state) {
   switch (state) {
-    case store::RunState::kRunning:
-      return RunMode::kRunning;
-    case store::RunState::kPaused:
-      return RunMode::kPaused;
-    default:
-      return RunMode::kEnded;
+    case store::RunState::kRunning: return RunMode::kRunning;
+    case store::RunState::kPaused: return RunMode::kPaused;
+    default: return RunMode::kEnded;
   }
 }
 
@@ -1168,7 +1166,8 @@ void Master::SendWork(const Assignment& a) {
 
 void Master::Dispatch(bool backups) {
   const auto now = Clock::now();
-  for (const Assignment& a : backups ? scheduler_.DispatchWithBackups(now) : scheduler_.Dispatch(now))
+  for (const Assignment& a :
+       backups ? scheduler_.DispatchWithBackups(now) : scheduler_.Dispatch(now))
     SendWork(a);
 }
 
@@ -1252,7 +1251,8 @@ Status Master::Run() {
     // Sleep until a message, the batch's commit time, or the next tick.
     const auto now = Clock::now();
     auto wait = kTick - (now - last_tick_);
-    if (store_->in_transaction()) wait = std::min<Clock::duration>(wait, kCommitInterval - (now - batch_opened_));
+    if (store_->in_transaction())
+      wait = std::min<Clock::duration>(wait, kCommitInterval - (now - batch_opened_));
     const auto timeout = std::max<milliseconds>(milliseconds(0), duration_cast<milliseconds>(wait));
     zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}};
     try {
@@ -1280,7 +1280,8 @@ Status Master::Run() {
   if (Status s = EnsureBatch(); !s.ok()) return s;
   for (auto& [id, peer] : peers_)
     if (scheduler_.proven(id)) Write(TouchWorker(peer, false));
-  Write(store_->AddEvent(std::nullopt, "master_stop", stop_requested_ ? "signal" : "all runs done"));
+  Write(
+      store_->AddEvent(std::nullopt, "master_stop", stop_requested_ ? "signal" : "all runs done"));
   return CommitBatch();
 }
 
@@ -1299,8 +1300,7 @@ std::string Master::Summary() {
     char line[256];
     if (!best.ok() || !best->has_value()) {
       std::snprintf(line, sizeof line, "run %lld '%s': %s, no completed generation\n",
-                    static_cast<long long>(id), run->name.c_str(),
-                    store::StateName(run->state));
+                    static_cast<long long>(id), run->name.c_str(), store::StateName(run->state));
       out += line;
       continue;
     }

@@ -145,13 +145,13 @@ class Master {
     uint64_t generation = 0;
     uint64_t episode_seed = 0;
     std::vector<Individual> individuals;  // queue and leases: in the scheduler
-    uint32_t remaining = 0;           // individuals without a result
+    uint32_t remaining = 0;               // individuals without a result
     uint64_t generation_evaluations = 0;
     double generation_started_at = 0;  // Unix seconds (database)
     Clock::time_point generation_started;
-    bool dirty = false;                // runs row changed since the last commit
-    uint32_t errors_in_a_row = 0;      // error results since the last good one (or resume)
-    std::string first_error;           // of that streak: "WORKER: message"
+    bool dirty = false;            // runs row changed since the last commit
+    uint32_t errors_in_a_row = 0;  // error results since the last good one (or resume)
+    std::string first_error;       // of that streak: "WORKER: message"
     bool active() const { return record.state == store::RunState::kRunning; }
     bool live() const { return record.live(); }
   };
@@ -229,7 +229,7 @@ class Master {
   std::optional<Error> fatal_;
 
   std::map<int64_t, LiveRun> runs_;  // live runs (running or paused), by number
-  std::vector<int64_t> served_;  // runs this master worked on, for Summary()
+  std::vector<int64_t> served_;      // runs this master worked on, for Summary()
   std::map<std::string, std::string> setups_by_hash_;
   std::unordered_map<std::string, Peer> peers_;
   Scheduler scheduler_;  // sessions by the same routing ids as peers_
@@ -244,7 +244,7 @@ class Master {
   uint64_t bad_suppressed_ = 0;
   std::set<std::string> proven_names_;
   uint64_t total_evaluations_ = 0;
-  uint64_t refused_reported_ = 0;  // ZAP refusals already added to the metrics
+  uint64_t refused_reported_ = 0;                 // ZAP refusals already added to the metrics
   std::vector<metrics::RunGauges> ended_gauges_;  // runs served here that ended, last values
 };
 

@@ -105,7 +105,8 @@ RunStatus RunStatusFromRecord(const store::RunRecord& r) {
     s.max_evaluations = budget;
     if (r.live() && r.evals_per_second > 0) {
       if (BudgetEndsFirst(s.max_generations, budget, s.population)) {
-        const double left = budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
+        const double left =
+            budget > r.evaluations ? static_cast<double>(budget - r.evaluations) : 0;
         s.seconds_to_limit = left / r.evals_per_second;
       } else if (e.max_generations() > r.generation) {
         s.seconds_to_limit =
@@ -122,7 +123,8 @@ Progress FormatProgress(uint64_t generation, uint64_t max_generations, uint64_t 
   const bool budget_ends_first = p.budget_ends_first =
       BudgetEndsFirst(max_generations, max_evaluations, population);
   if (max_evaluations > 0) p.evaluations += "/" + std::to_string(max_evaluations);
-  if (!budget_ends_first && max_generations > 0) p.generation += "/" + std::to_string(max_generations);
+  if (!budget_ends_first && max_generations > 0)
+    p.generation += "/" + std::to_string(max_generations);
   return p;
 }
 
@@ -214,7 +216,8 @@ Result<Json> CmaMeanDocument(store::Store& store, const store::RunRecord& run,
   auto setup = ParseSetupText(run.setup_text, what);
   if (!setup.ok()) return setup.error();
   if (setup->evolution().algorithm() != Evolution::CMA_ES)
-    return MakeError(what + " runs the GA, which keeps no distribution mean: --mean needs a "
+    return MakeError(what +
+                     " runs the GA, which keeps no distribution mean: --mean needs a "
                      "CMA-ES run (without --mean: the best individual)");
   // The files a layout may read (the robot model) come from the database, by hash.
   for (const std::string& hash : SetupFileRefs(*setup)) {
@@ -252,8 +255,7 @@ Result<Json> CmaMeanDocument(store::Store& store, const store::RunRecord& run,
 
 }  // namespace
 
-Result<Json> BestDocument(store::Store& store, const std::string& run_key,
-                          const BestQuery& query) {
+Result<Json> BestDocument(store::Store& store, const std::string& run_key, const BestQuery& query) {
   auto run = store.FindRun(run_key);
   if (!run.ok()) return run.error();
   if (query.mean) return CmaMeanDocument(store, *run, query.generation);
@@ -273,8 +275,9 @@ Result<Json> BestDocument(store::Store& store, const std::string& run_key,
       if (!chosen || *i.fitness > chosen->fitness)
         chosen = store::BestRecord{g, i.index, *i.fitness, i.genome, i.episode_seed};
     }
-    if (!chosen) return MakeError("run '" + run->name + "' generation " + std::to_string(g) +
-                                  " has no scored individual");
+    if (!chosen)
+      return MakeError("run '" + run->name + "' generation " + std::to_string(g) +
+                       " has no scored individual");
   } else {
     auto best = store.Best(run->id);
     if (!best.ok()) return best.error();
@@ -333,9 +336,8 @@ std::string FormatStatus(const Json& doc) {
   // "best" is the run's best so far, "mean" the last completed generation's: a CMA-ES
   // generation's best falls and rises, and the question a glance at status answers is how
   // good the run got.
-  std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n", "run",
-                "name", "state", "generation", "best", "mean", "evaluations", "evals/s",
-                "to limit");
+  std::snprintf(line, sizeof line, "%-4s %-24s %-9s %11s %12s %12s %11s %9s %9s\n", "run", "name",
+                "state", "generation", "best", "mean", "evaluations", "evals/s", "to limit");
   out += line;
   if (const Json* runs = Member(doc, "runs"); runs && runs->is_array()) {
     for (const Json& r : *runs) {
@@ -354,9 +356,11 @@ std::string FormatStatus(const Json& doc) {
                     Num(Member(r, "evals_per_second"), "%.1f").c_str(),
                     Duration(Member(r, "seconds_to_limit")).c_str());
       out += line;
-      if (const Json* noisy = Member(r, "noisy_fitness"); noisy && noisy->is_boolean() && noisy->get<bool>()) {
-        out += "     best: the luckiest draw over worlds drawn anew each generation, not what it "
-               "walks (scripts/pick-gait picks a genome to deploy)\n";
+      if (const Json* noisy = Member(r, "noisy_fitness");
+          noisy && noisy->is_boolean() && noisy->get<bool>()) {
+        out +=
+            "     best: the luckiest draw over worlds drawn anew each generation, not what it "
+            "walks (scripts/pick-gait picks a genome to deploy)\n";
       }
       if (const std::string error = Str(Member(r, "error")); !error.empty() && error != "-") {
         out += "     paused by failures: " + error + "\n     (evo-ctl resume " +

@@ -59,9 +59,9 @@ CmaEsOptimizer::CmaEsOptimizer(const Setup& setup, std::span<const Gene> layout,
   const Init& init = setup.evolution().init();
   const bool from_base = init.type() == Init::GENOME_FILE || init.type() == Init::RUN_BEST;
   if (from_base && base.size() != n_) {
-    init_status_ = MakeError("evolution.init: the starting genome has " +
-                             std::to_string(base.size()) + " genes, the controller expects " +
-                             std::to_string(n_));
+    init_status_ =
+        MakeError("evolution.init: the starting genome has " + std::to_string(base.size()) +
+                  " genes, the controller expects " + std::to_string(n_));
     return;
   }
   // The initial mean is the init block's genome ([T]: x0 is the user's best guess), so
@@ -209,17 +209,18 @@ std::vector<double> CmaEsOptimizer::ToGenome(const VectorXd& u) const {
   std::vector<double> g(n_);
   for (size_t i = 0; i < n_; ++i) {
     const Gene& gene = layout_[i];
-    g[i] = gene.max > gene.min
-               ? std::clamp(gene.min + (gene.max - gene.min) * Reflect(u(static_cast<Eigen::Index>(i))),
-                            gene.min, gene.max)
-               : gene.min;
+    g[i] = gene.max > gene.min ? std::clamp(gene.min + (gene.max - gene.min) *
+                                                           Reflect(u(static_cast<Eigen::Index>(i))),
+                                            gene.min, gene.max)
+                               : gene.min;
   }
   return g;
 }
 
 std::vector<double> CmaEsOptimizer::MeanGenome() const {
   VectorXd m(static_cast<Eigen::Index>(n_));
-  for (size_t i = 0; i < n_; ++i) m(static_cast<Eigen::Index>(i)) = state_.mean(static_cast<int>(i));
+  for (size_t i = 0; i < n_; ++i)
+    m(static_cast<Eigen::Index>(i)) = state_.mean(static_cast<int>(i));
   return ToGenome(m);
 }
 
@@ -352,7 +353,8 @@ std::string CmaEsOptimizer::CheckStop(uint64_t generation, const VectorXd& mean_
   if (small) return "tolx";
   // [T] B.3 TolFun: the best costs of the last 10 + ceil(30 n / lambda) generations and all of
   // this generation within tolfun.
-  const size_t fun_window = 10 + static_cast<size_t>(std::ceil(30.0 * static_cast<double>(n) / lambda));
+  const size_t fun_window =
+      10 + static_cast<size_t>(std::ceil(30.0 * static_cast<double>(n) / lambda));
   const auto& best = state_.best_history();
   if (static_cast<size_t>(best.size()) >= fun_window && std::isfinite(costs.back())) {
     double lo = costs.front(), hi = costs.back();
@@ -383,11 +385,13 @@ std::string CmaEsOptimizer::CheckStop(uint64_t generation, const VectorXd& mean_
   const size_t min_window = 120 + static_cast<size_t>(30.0 * static_cast<double>(n) / lambda);
   if (g >= min_window && min_window <= kHistoryCap) {
     const size_t window = std::min<size_t>(
-        kHistoryCap, std::max<size_t>(min_window, static_cast<size_t>(0.2 * static_cast<double>(g))));
+        kHistoryCap,
+        std::max<size_t>(min_window, static_cast<size_t>(0.2 * static_cast<double>(g))));
     auto stalled = [&](const google::protobuf::RepeatedField<double>& h) {
       const size_t size = std::min<size_t>(window, static_cast<size_t>(h.size()));
       const size_t part = std::max<size_t>(1, static_cast<size_t>(0.3 * static_cast<double>(size)));
-      std::vector<double> old_part(h.end() - static_cast<int>(size), h.end() - static_cast<int>(size - part));
+      std::vector<double> old_part(h.end() - static_cast<int>(size),
+                                   h.end() - static_cast<int>(size - part));
       std::vector<double> new_part(h.end() - static_cast<int>(part), h.end());
       return Median(new_part) >= Median(old_part);
     };
@@ -419,8 +423,8 @@ void CmaEsOptimizer::Restart(uint64_t next_generation, const std::string& why) {
       const double u1 = rng.Uniform(), u2 = rng.Uniform();
       const double large_lambda = static_cast<double>(default_lambda_ << state_.large_restarts());
       lambda = std::max<uint32_t>(
-          2, static_cast<uint32_t>(std::floor(default_lambda_ *
-                                              std::pow(0.5 * large_lambda / default_lambda_, u1 * u1))));
+          2, static_cast<uint32_t>(std::floor(
+                 default_lambda_ * std::pow(0.5 * large_lambda / default_lambda_, u1 * u1))));
       sigma = config_.sigma0() * std::pow(10.0, -2 * u2);
     }
   }

@@ -58,8 +58,8 @@ Status ValidateLayout(std::span<const Gene> layout) {
 }
 
 Result<std::vector<Individual>> InitialPopulation(const Evolution& evolution,
-                                                  std::span<const Gene> layout,
-                                                  uint64_t seed, std::span<const double> base) {
+                                                  std::span<const Gene> layout, uint64_t seed,
+                                                  std::span<const double> base) {
   if (Status s = ValidateLayout(layout); !s.ok()) return s.error();
   const Init& init = evolution.init();
   const bool from_base = init.type() == Init::GENOME_FILE || init.type() == Init::RUN_BEST;
@@ -86,9 +86,8 @@ Result<std::vector<Individual>> InitialPopulation(const Evolution& evolution,
   return population;
 }
 
-std::vector<Individual> NextGeneration(const Evolution& evolution,
-                                       std::span<const Gene> layout, uint64_t seed,
-                                       uint64_t generation,
+std::vector<Individual> NextGeneration(const Evolution& evolution, std::span<const Gene> layout,
+                                       uint64_t seed, uint64_t generation,
                                        std::span<const std::vector<double>> genomes,
                                        std::span<const double> fitness) {
   const uint32_t population = evolution.population();
@@ -133,8 +132,8 @@ std::vector<Individual> NextGeneration(const Evolution& evolution,
     if (rng.Chance(evolution.individual_mutation_probability())) {
       for (size_t j = 0; j < child.genome.size(); ++j) {
         if (!rng.Chance(evolution.gene_mutation_probability())) continue;
-        child.genome[j] = Clamp(child.genome[j] + evolution.gene_mutation_sigma() * rng.Normal(),
-                                layout[j]);
+        child.genome[j] =
+            Clamp(child.genome[j] + evolution.gene_mutation_sigma() * rng.Normal(), layout[j]);
         child.mutated = true;
       }
     }
@@ -207,7 +206,8 @@ Result<Setup> ChangeDuringRun(const Setup& current, std::span<const std::string>
       for (const std::string& f : allowed) list += (list.empty() ? "" : ", ") + f;
       return MakeError("'" + a + "': " + path +
                        " cannot change during a run (start a new run from this one's best "
-                       "instead); changeable: " + list);
+                       "instead); changeable: " +
+                       list);
     }
     if (Status s = ApplyOverride(changed, a); !s.ok()) return s.error();
   }

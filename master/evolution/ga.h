@@ -56,15 +56,14 @@ std::vector<uint32_t> Rank(std::span<const double> fitness);
 // draws from stream (seed, 0, i, kSeedPurposeInit).
 // REQUIRES: base.size() == layout.size() for GENOME_FILE and RUN_BEST (else an Error).
 Result<std::vector<Individual>> InitialPopulation(const Evolution& evolution,
-                                                  std::span<const Gene> layout,
-                                                  uint64_t seed, std::span<const double> base);
+                                                  std::span<const Gene> layout, uint64_t seed,
+                                                  std::span<const double> base);
 
 // Generation `generation + 1` from generation `generation` (see the file comment).
 // REQUIRES: genomes.size() == fitness.size() == population, 1 <= selection <= population,
 // every genome of layout.size() genes.
-std::vector<Individual> NextGeneration(const Evolution& evolution,
-                                       std::span<const Gene> layout, uint64_t seed,
-                                       uint64_t generation,
+std::vector<Individual> NextGeneration(const Evolution& evolution, std::span<const Gene> layout,
+                                       uint64_t seed, uint64_t generation,
                                        std::span<const std::vector<double>> genomes,
                                        std::span<const double> fitness);
 
@@ -72,8 +71,8 @@ std::vector<Individual> NextGeneration(const Evolution& evolution,
 uint64_t EpisodeSeed(const Setup& setup, uint64_t generation);
 
 struct GenerationStats {
-  double best = 0;   // NaN when nothing was evaluated successfully
-  double mean = 0;   // over individuals with a number, in index order
+  double best = 0;  // NaN when nothing was evaluated successfully
+  double mean = 0;  // over individuals with a number, in index order
   double min = 0;
   uint32_t best_index = 0;  // lowest index among the best
   uint32_t scored = 0;      // individuals with a number (not failed)

@@ -24,10 +24,10 @@
 namespace simloid::evo {
 
 struct OptimizerInfo {
-  std::string algorithm;         // "GA", "CMA_ES"
-  std::optional<double> sigma;   // the step size (CMA-ES, normalized units); none for the GA
+  std::string algorithm;        // "GA", "CMA_ES"
+  std::optional<double> sigma;  // the step size (CMA-ES, normalized units); none for the GA
   uint32_t restarts = 0;
-  std::string restart_reason;    // the stopping criterion behind the last restart
+  std::string restart_reason;  // the stopping criterion behind the last restart
 };
 
 class Optimizer {

@@ -13,10 +13,14 @@ namespace {
 std::string Label(const std::string& v) {
   std::string out;
   for (char c : v) {
-    if (c == '\\') out += "\\\\";
-    else if (c == '"') out += "\\\"";
-    else if (c == '\n') out += "\\n";
-    else out += c;
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '"')
+      out += "\\\"";
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
   }
   return out;
 }
@@ -80,7 +84,8 @@ std::string Metrics::Render() {
   Head(out, "simloid_results_rejected_total", "counter",
        "Results dropped, by reason (stale, duplicate, not_leased, non_finite, episode_error).");
   for (const auto& [reason, n] : rejected_)
-    out += "simloid_results_rejected_total{reason=\"" + Label(reason) + "\"} " + std::to_string(n) + "\n";
+    out += "simloid_results_rejected_total{reason=\"" + Label(reason) + "\"} " + std::to_string(n) +
+           "\n";
   Head(out, "simloid_leases_in_flight", "gauge", "Work items leased to workers now.");
   out += "simloid_leases_in_flight " + std::to_string(gauges_.leases_in_flight) + "\n";
   Head(out, "simloid_leases_expired_total", "counter", "Leases that ran out without a result.");
@@ -127,7 +132,8 @@ Result<std::unique_ptr<MetricsServer>> MetricsServer::Start(const std::string& a
   if (colon == 0 || port < 0 || port > 65535)
     return MakeError("--metrics " + address + ": expected HOST:PORT, e.g. 127.0.0.1:9464");
   std::string host = address.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
 
   std::unique_ptr<MetricsServer> s(new MetricsServer());
   s->metrics_ = std::move(metrics);
@@ -149,8 +155,8 @@ Result<std::unique_ptr<MetricsServer>> MetricsServer::Start(const std::string& a
     bound = -1;
   }
   if (bound <= 0) return MakeError("--metrics " + address + ": cannot listen there");
-  s->address_ = (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" +
-                std::to_string(bound);
+  s->address_ =
+      (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" + std::to_string(bound);
   s->thread_ = std::thread([srv = s->server_.get()] { srv->listen_after_bind(); });
   return s;
 }

@@ -192,8 +192,8 @@ bool Scheduler::DispatchOne(const std::string& id, Session& s, bool backups, Tim
   return false;
 }
 
-void Scheduler::Grant(const std::string& id, Session& s, Run& run, const WorkKey& key,
-                      bool backup, TimePoint now, std::vector<Assignment>* out) {
+void Scheduler::Grant(const std::string& id, Session& s, Run& run, const WorkKey& key, bool backup,
+                      TimePoint now, std::vector<Assignment>* out) {
   Item& item = run.items[key.index];
   // Only leases of sessions with a track record count towards kMaxAttempts: a crowd of
   // strangers that take one item each and vanish must not mark an individual failed.
@@ -234,9 +234,10 @@ void Scheduler::Complete(const WorkKey& key, double wall_seconds) {
   item.queued = false;
   // Within the wall limit: one slow report must not postpone backups for good.
   const double wall = std::min(wall_seconds, run.limits.wall_limit_seconds);
-  run.mean_episode_seconds = run.mean_episode_seconds == 0
-                                 ? wall
-                                 : kEwmaWeight * wall + (1 - kEwmaWeight) * run.mean_episode_seconds;
+  run.mean_episode_seconds =
+      run.mean_episode_seconds == 0
+          ? wall
+          : kEwmaWeight * wall + (1 - kEwmaWeight) * run.mean_episode_seconds;
 }
 
 std::optional<ItemChange> Scheduler::EndLease(const std::string& session, const WorkKey& key,

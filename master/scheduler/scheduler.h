@@ -51,7 +51,7 @@ struct Assignment {
   WorkKey key;
   uint32_t attempt = 0;  // Work.attempt: dispatches of the individual, this one included
   std::chrono::milliseconds lease{0};  // Work.lease_ms
-  bool backup = false;   // a copy of an item another session still holds
+  bool backup = false;                 // a copy of an item another session still holds
 };
 
 // An item of the current generation whose last lease ended without a result: back in the queue
@@ -178,7 +178,7 @@ class Scheduler {
   struct Session {
     bool proven = false;
     uint32_t credit = 0;
-    uint32_t announced = 0;  // Hello.credit (at most kMaxSessionItems), granted once proven
+    uint32_t announced = 0;        // Hello.credit (at most kMaxSessionItems), granted once proven
     std::vector<uint64_t> leases;  // ids, oldest first
   };
 

@@ -342,8 +342,8 @@ Result<sqlite3_stmt*> Store::Prepare(const char* sql) {
   return stmt;
 }
 
-#define SIMLOID_PREPARE(var, sql)           \
-  auto var##_prepared = Prepare(sql);       \
+#define SIMLOID_PREPARE(var, sql)                          \
+  auto var##_prepared = Prepare(sql);                      \
   if (!var##_prepared.ok()) return var##_prepared.error(); \
   Stmt var(*var##_prepared)
 
@@ -373,7 +373,8 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Mode mode) {
   //    data or a text file is refused without ever being opened as a database.
   bool fresh = !exists;
   if (exists) {
-    if (!fs::is_regular_file(path, ec)) return MakeError(path + ": not a regular file" + Untouched(path));
+    if (!fs::is_regular_file(path, ec))
+      return MakeError(path + ": not a regular file" + Untouched(path));
     std::ifstream in(path, std::ios::binary);
     char header[16] = {};
     in.read(header, sizeof header);
@@ -412,7 +413,8 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Mode mode) {
   if (read_only && !had_shm && !DirectoryWritable(path)) {
     if (had_wal && fs::file_size(wal, ec) > 0) {
       return MakeError(path + ": on a read-only folder with a write-ahead log (" + wal +
-                       ") but no index (" + shm + "); copy the three files to a writable "
+                       ") but no index (" + shm +
+                       "); copy the three files to a writable "
                        "folder, or let evo-master close it cleanly first");
     }
     open_name = ImmutableUri(path);
@@ -464,19 +466,21 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Mode mode) {
     if (!app.ok() || !version.ok() || !tables.ok()) {
       const Error& e = !app.ok() ? app.error() : !version.ok() ? version.error() : tables.error();
       return refuse(path + ": damaged or unreadable database (" + e.message + ")" +
-                       Untouched(path));
+                    Untouched(path));
     }
     if (*app != kApplicationId) {
       if (*app != 0 || *tables != 0) {
-        return refuse(path + ": a SQLite database, but not a Simloid evolution database "
-                         "(application_id " + std::to_string(*app) + ", " +
-                         std::to_string(*tables) + " schema objects)" + Untouched(path));
+        return refuse(path +
+                      ": a SQLite database, but not a Simloid evolution database "
+                      "(application_id " +
+                      std::to_string(*app) + ", " + std::to_string(*tables) + " schema objects)" +
+                      Untouched(path));
       }
       fresh = true;  // an empty SQLite database: ours to initialize
     } else if (*version > kSchemaVersion) {
-      return refuse(path + ": written by a newer evo-master (schema " +
-                       std::to_string(*version) + ", this one knows up to " +
-                       std::to_string(kSchemaVersion) + ")" + Untouched(path));
+      return refuse(path + ": written by a newer evo-master (schema " + std::to_string(*version) +
+                    ", this one knows up to " + std::to_string(kSchemaVersion) + ")" +
+                    Untouched(path));
     } else if (*version < 1) {
       return refuse(path + ": marked as ours but has no schema version" + Untouched(path));
     }
@@ -512,8 +516,8 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Mode mode) {
   // 4. Ours (or new): WAL so that readers never block the writer; synchronous=FULL so that a
   //    commit, after which results are acknowledged, survives a power cut (group commit pays
   //    one fsync per many results).
-  for (const char* pragma : {"PRAGMA journal_mode = WAL", "PRAGMA synchronous = FULL",
-                             "PRAGMA foreign_keys = OFF"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode = WAL", "PRAGMA synchronous = FULL", "PRAGMA foreign_keys = OFF"}) {
     if (Status s = store->Exec(pragma); !s.ok()) return s.error();
   }
   if (Status s = store->Migrate(); !s.ok()) return s.error();
@@ -539,9 +543,9 @@ Status Store::Migrate() {
   }
   in_transaction_ = true;
   if (from > 0) {
-    if (Status s = AddEvent(std::nullopt, "migrate",
-                            "schema " + std::to_string(from) + " -> " +
-                                std::to_string(kSchemaVersion));
+    if (Status s =
+            AddEvent(std::nullopt, "migrate",
+                     "schema " + std::to_string(from) + " -> " + std::to_string(kSchemaVersion));
         !s.ok()) {
       Rollback();
       return s;
@@ -579,27 +583,52 @@ void Store::Rollback() {
 }
 
 Result<int64_t> Store::AddRun(const RunRecord& r) {
-  SIMLOID_PREPARE(q, "INSERT INTO runs(name, setup_text, setup_hash, seed, state, generation, "
-                     "evaluations, duplicates, stale, created_at, finished_at, stop_reason, "
-                     "best_fitness, mean_fitness, evals_per_second, algorithm, sigma, restarts) "
-                     "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  q.Text(r.name).Text(r.setup_text).Text(r.setup_hash).Int(AsInt(r.seed))
-      .Text(StateName(r.state)).Int(AsInt(r.generation)).Int(AsInt(r.evaluations))
-      .Int(AsInt(r.duplicates)).Int(AsInt(r.stale)).Real(r.created_at).Real(r.finished_at)
-      .Text(r.stop_reason).Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second)
-      .Text(r.algorithm).Real(r.sigma).Int(r.restarts);
+  SIMLOID_PREPARE(q,
+                  "INSERT INTO runs(name, setup_text, setup_hash, seed, state, generation, "
+                  "evaluations, duplicates, stale, created_at, finished_at, stop_reason, "
+                  "best_fitness, mean_fitness, evals_per_second, algorithm, sigma, restarts) "
+                  "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  q.Text(r.name)
+      .Text(r.setup_text)
+      .Text(r.setup_hash)
+      .Int(AsInt(r.seed))
+      .Text(StateName(r.state))
+      .Int(AsInt(r.generation))
+      .Int(AsInt(r.evaluations))
+      .Int(AsInt(r.duplicates))
+      .Int(AsInt(r.stale))
+      .Real(r.created_at)
+      .Real(r.finished_at)
+      .Text(r.stop_reason)
+      .Real(r.best_fitness)
+      .Real(r.mean_fitness)
+      .Real(r.evals_per_second)
+      .Text(r.algorithm)
+      .Real(r.sigma)
+      .Int(r.restarts);
   if (q.Step() != SQLITE_DONE) return SqlError("add run");
   return static_cast<int64_t>(sqlite3_last_insert_rowid(db_));
 }
 
 Status Store::UpdateRun(const RunRecord& r) {
-  SIMLOID_PREPARE(q, "UPDATE runs SET state=?, generation=?, evaluations=?, duplicates=?, "
-                     "stale=?, finished_at=?, stop_reason=?, best_fitness=?, mean_fitness=?, "
-                     "evals_per_second=?, sigma=?, restarts=?, error=? WHERE id=?");
-  q.Text(StateName(r.state)).Int(AsInt(r.generation)).Int(AsInt(r.evaluations))
-      .Int(AsInt(r.duplicates)).Int(AsInt(r.stale)).Real(r.finished_at).Text(r.stop_reason)
-      .Real(r.best_fitness).Real(r.mean_fitness).Real(r.evals_per_second).Real(r.sigma)
-      .Int(r.restarts).Text(r.error).Int(r.id);
+  SIMLOID_PREPARE(q,
+                  "UPDATE runs SET state=?, generation=?, evaluations=?, duplicates=?, "
+                  "stale=?, finished_at=?, stop_reason=?, best_fitness=?, mean_fitness=?, "
+                  "evals_per_second=?, sigma=?, restarts=?, error=? WHERE id=?");
+  q.Text(StateName(r.state))
+      .Int(AsInt(r.generation))
+      .Int(AsInt(r.evaluations))
+      .Int(AsInt(r.duplicates))
+      .Int(AsInt(r.stale))
+      .Real(r.finished_at)
+      .Text(r.stop_reason)
+      .Real(r.best_fitness)
+      .Real(r.mean_fitness)
+      .Real(r.evals_per_second)
+      .Real(r.sigma)
+      .Int(r.restarts)
+      .Text(r.error)
+      .Int(r.id);
   if (q.Step() != SQLITE_DONE) return SqlError("update run");
   return Status::Ok();
 }
@@ -613,10 +642,15 @@ Status Store::UpdateRunSetup(int64_t run, const std::string& setup_text,
 }
 
 Status Store::PutGeneration(int64_t run, const GenerationRecord& g) {
-  SIMLOID_PREPARE(q, "INSERT OR REPLACE INTO generations(run_id, generation, state, best, mean, "
-                     "min, best_index, evaluations, started_at, finished_at, optimizer_state, "
-                     "sigma) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)");
-  q.Int(run).Int(AsInt(g.generation)).Text(StateName(g.state)).Real(g.best).Real(g.mean)
+  SIMLOID_PREPARE(q,
+                  "INSERT OR REPLACE INTO generations(run_id, generation, state, best, mean, "
+                  "min, best_index, evaluations, started_at, finished_at, optimizer_state, "
+                  "sigma) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)");
+  q.Int(run)
+      .Int(AsInt(g.generation))
+      .Text(StateName(g.state))
+      .Real(g.best)
+      .Real(g.mean)
       .Real(g.min);
   if (g.best_index)
     q.Int(*g.best_index);
@@ -633,40 +667,68 @@ Status Store::PutGeneration(int64_t run, const GenerationRecord& g) {
 }
 
 Status Store::InsertIndividual(int64_t run, uint64_t generation, const IndividualRecord& i) {
-  SIMLOID_PREPARE(q, "INSERT INTO individuals(run_id, generation, idx, genome, status, fitness, "
-                     "origin, parent_a, parent_b, mutated, episode_seed, attempts, worker, "
-                     "build_id, abort_reason, steps, sim_seconds, wall_seconds, finished_at) "
-                     "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  SIMLOID_PREPARE(q,
+                  "INSERT INTO individuals(run_id, generation, idx, genome, status, fitness, "
+                  "origin, parent_a, parent_b, mutated, episode_seed, attempts, worker, "
+                  "build_id, abort_reason, steps, sim_seconds, wall_seconds, finished_at) "
+                  "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   const std::string blob = EncodeGenome(i.genome);
-  q.Int(run).Int(AsInt(generation)).Int(i.index).Blob(blob).Text(StateName(i.status))
-      .Real(i.fitness).Text(i.origin);
-  if (i.parent_a >= 0) q.Int(i.parent_a); else q.Null();
-  if (i.parent_b >= 0) q.Int(i.parent_b); else q.Null();
-  q.Int(i.mutated).Int(AsInt(i.episode_seed)).Int(i.attempts).OptText(i.worker)
-      .OptText(i.build_id).OptText(i.abort_reason).Int(AsInt(i.steps)).Real(i.sim_seconds)
-      .Real(i.wall_seconds).Real(i.finished_at);
+  q.Int(run)
+      .Int(AsInt(generation))
+      .Int(i.index)
+      .Blob(blob)
+      .Text(StateName(i.status))
+      .Real(i.fitness)
+      .Text(i.origin);
+  if (i.parent_a >= 0)
+    q.Int(i.parent_a);
+  else
+    q.Null();
+  if (i.parent_b >= 0)
+    q.Int(i.parent_b);
+  else
+    q.Null();
+  q.Int(i.mutated)
+      .Int(AsInt(i.episode_seed))
+      .Int(i.attempts)
+      .OptText(i.worker)
+      .OptText(i.build_id)
+      .OptText(i.abort_reason)
+      .Int(AsInt(i.steps))
+      .Real(i.sim_seconds)
+      .Real(i.wall_seconds)
+      .Real(i.finished_at);
   if (q.Step() != SQLITE_DONE) return SqlError("insert individual");
   return Status::Ok();
 }
 
-Status Store::UpdateIndividualResult(int64_t run, uint64_t generation,
-                                     const IndividualRecord& i) {
-  SIMLOID_PREPARE(q, "UPDATE individuals SET status=?, fitness=?, attempts=?, worker=?, "
-                     "build_id=?, abort_reason=?, steps=?, sim_seconds=?, wall_seconds=?, "
-                     "finished_at=?, episode_fitness=? WHERE run_id=? AND generation=? AND idx=?");
-  q.Text(StateName(i.status)).Real(i.fitness).Int(i.attempts).OptText(i.worker)
-      .OptText(i.build_id).OptText(i.abort_reason).Int(AsInt(i.steps)).Real(i.sim_seconds)
-      .Real(i.wall_seconds).Real(i.finished_at);
+Status Store::UpdateIndividualResult(int64_t run, uint64_t generation, const IndividualRecord& i) {
+  SIMLOID_PREPARE(q,
+                  "UPDATE individuals SET status=?, fitness=?, attempts=?, worker=?, "
+                  "build_id=?, abort_reason=?, steps=?, sim_seconds=?, wall_seconds=?, "
+                  "finished_at=?, episode_fitness=? WHERE run_id=? AND generation=? AND idx=?");
+  q.Text(StateName(i.status))
+      .Real(i.fitness)
+      .Int(i.attempts)
+      .OptText(i.worker)
+      .OptText(i.build_id)
+      .OptText(i.abort_reason)
+      .Int(AsInt(i.steps))
+      .Real(i.sim_seconds)
+      .Real(i.wall_seconds)
+      .Real(i.finished_at);
   const std::string episodes = EncodeGenome(i.episode_fitness);
-  if (i.episode_fitness.empty()) q.Null(); else q.Blob(episodes);
+  if (i.episode_fitness.empty())
+    q.Null();
+  else
+    q.Blob(episodes);
   q.Int(run).Int(AsInt(generation)).Int(i.index);
   if (q.Step() != SQLITE_DONE) return SqlError("record result");
   if (sqlite3_changes(db_) != 1) return MakeError(path_ + ": result for a missing individual");
   return Status::Ok();
 }
 
-Status Store::UpdateAttempts(int64_t run, uint64_t generation, uint32_t index,
-                             uint32_t attempts) {
+Status Store::UpdateAttempts(int64_t run, uint64_t generation, uint32_t index, uint32_t attempts) {
   SIMLOID_PREPARE(q, "UPDATE individuals SET attempts=? WHERE run_id=? AND generation=? AND idx=?");
   q.Int(attempts).Int(run).Int(AsInt(generation)).Int(index);
   if (q.Step() != SQLITE_DONE) return SqlError("record attempts");
@@ -674,15 +736,24 @@ Status Store::UpdateAttempts(int64_t run, uint64_t generation, uint32_t index,
 }
 
 Status Store::PutWorker(const WorkerRecord& w) {
-  SIMLOID_PREPARE(q, "INSERT INTO workers(name, host, pid, cores, build_id, first_seen, "
-                     "last_seen, evaluations, evals_per_second, attached) "
-                     "VALUES(?,?,?,?,?,?,?,?,?,?) ON CONFLICT(name) DO UPDATE SET "
-                     "host=excluded.host, pid=excluded.pid, cores=excluded.cores, "
-                     "build_id=excluded.build_id, last_seen=excluded.last_seen, "
-                     "evaluations=excluded.evaluations, "
-                     "evals_per_second=excluded.evals_per_second, attached=excluded.attached");
-  q.Text(w.name).Text(w.host).Int(w.pid).Int(w.cores).Text(w.build_id).Real(w.first_seen)
-      .Real(w.last_seen).Int(AsInt(w.evaluations)).Real(w.evals_per_second).Int(w.attached);
+  SIMLOID_PREPARE(q,
+                  "INSERT INTO workers(name, host, pid, cores, build_id, first_seen, "
+                  "last_seen, evaluations, evals_per_second, attached) "
+                  "VALUES(?,?,?,?,?,?,?,?,?,?) ON CONFLICT(name) DO UPDATE SET "
+                  "host=excluded.host, pid=excluded.pid, cores=excluded.cores, "
+                  "build_id=excluded.build_id, last_seen=excluded.last_seen, "
+                  "evaluations=excluded.evaluations, "
+                  "evals_per_second=excluded.evals_per_second, attached=excluded.attached");
+  q.Text(w.name)
+      .Text(w.host)
+      .Int(w.pid)
+      .Int(w.cores)
+      .Text(w.build_id)
+      .Real(w.first_seen)
+      .Real(w.last_seen)
+      .Int(AsInt(w.evaluations))
+      .Real(w.evals_per_second)
+      .Int(w.attached);
   if (q.Step() != SQLITE_DONE) return SqlError("write worker");
   return Status::Ok();
 }
@@ -691,7 +762,10 @@ Status Store::AddEvent(std::optional<int64_t> run, const std::string& kind,
                        const std::string& detail) {
   SIMLOID_PREPARE(q, "INSERT INTO events(time, run_id, kind, detail) VALUES(?,?,?,?)");
   q.Real(UnixNow());
-  if (run) q.Int(*run); else q.Null();
+  if (run)
+    q.Int(*run);
+  else
+    q.Null();
   q.Text(kind).Text(detail);
   if (q.Step() != SQLITE_DONE) return SqlError("add event");
   return Status::Ok();
@@ -705,8 +779,9 @@ Status Store::SetMeta(const std::string& key, const std::string& value) {
 }
 
 Status Store::PutFile(const std::string& sha256_hex, const std::string& content) {
-  SIMLOID_PREPARE(q, "INSERT OR IGNORE INTO files(hash, size, content, created_at) "
-                     "VALUES(?,?,?,?)");
+  SIMLOID_PREPARE(q,
+                  "INSERT OR IGNORE INTO files(hash, size, content, created_at) "
+                  "VALUES(?,?,?,?)");
   q.Text(sha256_hex).Int(static_cast<int64_t>(content.size())).Blob(content).Real(UnixNow());
   if (q.Step() != SQLITE_DONE) return SqlError("write file " + sha256_hex);
   return Status::Ok();
@@ -730,10 +805,10 @@ Result<std::optional<std::string>> Store::GetMeta(const std::string& key) {
   return std::optional<std::string>();
 }
 
-#define SIMLOID_RUN_COLUMNS                                                              \
-  "id, name, setup_text, setup_hash, seed, state, generation, evaluations, duplicates, " \
+#define SIMLOID_RUN_COLUMNS                                                                     \
+  "id, name, setup_text, setup_hash, seed, state, generation, evaluations, duplicates, "        \
   "stale, created_at, finished_at, stop_reason, best_fitness, mean_fitness, evals_per_second, " \
-  "algorithm, sigma, restarts, error, "                                                  \
+  "algorithm, sigma, restarts, error, "                                                         \
   "(SELECT MAX(best) FROM generations g WHERE g.run_id = runs.id AND g.state = 'done')"
 
 namespace {
@@ -802,7 +877,8 @@ Result<RunRecord> Store::FindRun(const std::string& key) {
     q.Int(*number);
     if (q.Step() == SQLITE_ROW) return ReadRun(q, path_);
   }
-  SIMLOID_PREPARE(q, "SELECT " SIMLOID_RUN_COLUMNS " FROM runs WHERE name=? ORDER BY id DESC LIMIT 1");
+  SIMLOID_PREPARE(q,
+                  "SELECT " SIMLOID_RUN_COLUMNS " FROM runs WHERE name=? ORDER BY id DESC LIMIT 1");
   q.Text(key);
   int rc = q.Step();
   if (rc == SQLITE_ROW) return ReadRun(q, path_);
@@ -811,10 +887,11 @@ Result<RunRecord> Store::FindRun(const std::string& key) {
 }
 
 Result<std::vector<IndividualRecord>> Store::Individuals(int64_t run, uint64_t generation) {
-  SIMLOID_PREPARE(q, "SELECT idx, genome, status, fitness, origin, parent_a, parent_b, mutated, "
-                     "episode_seed, attempts, worker, build_id, abort_reason, steps, "
-                     "sim_seconds, wall_seconds, finished_at, episode_fitness FROM individuals "
-                     "WHERE run_id=? AND generation=? ORDER BY idx");
+  SIMLOID_PREPARE(q,
+                  "SELECT idx, genome, status, fitness, origin, parent_a, parent_b, mutated, "
+                  "episode_seed, attempts, worker, build_id, abort_reason, steps, "
+                  "sim_seconds, wall_seconds, finished_at, episode_fitness FROM individuals "
+                  "WHERE run_id=? AND generation=? ORDER BY idx");
   q.Int(run).Int(AsInt(generation));
   std::vector<IndividualRecord> out;
   int rc;
@@ -847,9 +924,10 @@ Result<std::vector<IndividualRecord>> Store::Individuals(int64_t run, uint64_t g
 }
 
 Result<std::vector<GenerationRecord>> Store::Generations(int64_t run) {
-  SIMLOID_PREPARE(q, "SELECT generation, state, best, mean, min, best_index, evaluations, "
-                     "started_at, finished_at, sigma FROM generations WHERE run_id=? "
-                     "ORDER BY generation");
+  SIMLOID_PREPARE(q,
+                  "SELECT generation, state, best, mean, min, best_index, evaluations, "
+                  "started_at, finished_at, sigma FROM generations WHERE run_id=? "
+                  "ORDER BY generation");
   q.Int(run);
   std::vector<GenerationRecord> out;
   int rc;
@@ -887,11 +965,12 @@ Result<std::string> Store::OptimizerState(int64_t run, uint64_t generation) {
 }
 
 Result<std::optional<BestRecord>> Store::Best(int64_t run) {
-  SIMLOID_PREPARE(q, "SELECT g.generation, g.best_index, g.best, i.genome, i.episode_seed "
-                     "FROM generations g "
-                     "JOIN individuals i ON i.run_id = g.run_id AND i.generation = g.generation "
-                     "AND i.idx = g.best_index WHERE g.run_id=? AND g.state='done' AND "
-                     "g.best IS NOT NULL ORDER BY g.best DESC, g.generation ASC LIMIT 1");
+  SIMLOID_PREPARE(q,
+                  "SELECT g.generation, g.best_index, g.best, i.genome, i.episode_seed "
+                  "FROM generations g "
+                  "JOIN individuals i ON i.run_id = g.run_id AND i.generation = g.generation "
+                  "AND i.idx = g.best_index WHERE g.run_id=? AND g.state='done' AND "
+                  "g.best IS NOT NULL ORDER BY g.best DESC, g.generation ASC LIMIT 1");
   q.Int(run);
   int rc = q.Step();
   if (rc == SQLITE_ROW) {
@@ -908,8 +987,9 @@ Result<std::optional<BestRecord>> Store::Best(int64_t run) {
 }
 
 Result<std::vector<WorkerRecord>> Store::Workers() {
-  SIMLOID_PREPARE(q, "SELECT name, host, pid, cores, build_id, first_seen, last_seen, "
-                     "evaluations, evals_per_second, attached FROM workers ORDER BY name");
+  SIMLOID_PREPARE(q,
+                  "SELECT name, host, pid, cores, build_id, first_seen, last_seen, "
+                  "evaluations, evals_per_second, attached FROM workers ORDER BY name");
   std::vector<WorkerRecord> out;
   int rc;
   while ((rc = q.Step()) == SQLITE_ROW) {
@@ -931,9 +1011,13 @@ Result<std::vector<WorkerRecord>> Store::Workers() {
 }
 
 Result<std::vector<Store::Event>> Store::Events(std::optional<int64_t> run) {
-  SIMLOID_PREPARE(q, "SELECT id, time, run_id, kind, detail FROM events "
-                     "WHERE ?1 IS NULL OR run_id = ?1 ORDER BY id");
-  if (run) q.Int(*run); else q.Null();
+  SIMLOID_PREPARE(q,
+                  "SELECT id, time, run_id, kind, detail FROM events "
+                  "WHERE ?1 IS NULL OR run_id = ?1 ORDER BY id");
+  if (run)
+    q.Int(*run);
+  else
+    q.Null();
   std::vector<Event> out;
   int rc;
   while ((rc = q.Step()) == SQLITE_ROW) {

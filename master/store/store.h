@@ -54,11 +54,11 @@ struct RunRecord {
   std::string setup_hash;
   uint64_t seed = 0;
   RunState state = RunState::kRunning;
-  uint64_t generation = 0;        // the generation being evaluated (or the last one)
-  uint64_t evaluations = 0;       // episodes whose result counted
-  uint64_t duplicates = 0;        // results dropped because one had already counted
-  uint64_t stale = 0;             // results for a generation no longer current
-  double created_at = 0;          // Unix seconds
+  uint64_t generation = 0;   // the generation being evaluated (or the last one)
+  uint64_t evaluations = 0;  // episodes whose result counted
+  uint64_t duplicates = 0;   // results dropped because one had already counted
+  uint64_t stale = 0;        // results for a generation no longer current
+  double created_at = 0;     // Unix seconds
   std::optional<double> finished_at;
   std::string stop_reason;
   // Aggregates of the last completed generation, so status never scans (schema 2).
@@ -162,8 +162,7 @@ class Store {
   Status UpdateIndividualResult(int64_t run, uint64_t generation, const IndividualRecord& ind);
   Status UpdateAttempts(int64_t run, uint64_t generation, uint32_t index, uint32_t attempts);
   Status PutWorker(const WorkerRecord& worker);
-  Status AddEvent(std::optional<int64_t> run, const std::string& kind,
-                  const std::string& detail);
+  Status AddEvent(std::optional<int64_t> run, const std::string& kind, const std::string& detail);
   Status SetMeta(const std::string& key, const std::string& value);
   // A file a setup names by content (common/setup_files.h); stored once per hash.
   Status PutFile(const std::string& sha256_hex, const std::string& content);

@@ -100,7 +100,8 @@ int Plot(const std::string& db, const std::string& run, const std::string& svg_p
   if (!r.ok()) return Fail(r.error().message, 2);
   auto svg = FitnessSvg(**store, *r, log_x);
   if (!svg.ok()) return Fail(svg.error().message, 1);
-  if (Status s = WriteFile(svg_path, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + *svg + "\n"); !s.ok())
+  if (Status s = WriteFile(svg_path, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + *svg + "\n");
+      !s.ok())
     return Fail(s.error().message, 2);
   return 0;
 }
@@ -124,18 +125,20 @@ int Report(const ReportOptions& o) {
   auto linear = FitnessSvg(**store, *run, false);
   auto logx = FitnessSvg(**store, *run, true);
   if (!linear.ok() || !logx.ok()) return Fail("cannot read the run's history", 1);
-  if (Status s = WriteFile(o.out + "/fitness.svg", *linear + "\n"); !s.ok()) return Fail(s.error().message, 1);
-  if (Status s = WriteFile(o.out + "/fitness-logx.svg", *logx + "\n"); !s.ok()) return Fail(s.error().message, 1);
+  if (Status s = WriteFile(o.out + "/fitness.svg", *linear + "\n"); !s.ok())
+    return Fail(s.error().message, 1);
+  if (Status s = WriteFile(o.out + "/fitness-logx.svg", *logx + "\n"); !s.ok())
+    return Fail(s.error().message, 1);
 
   std::string replay_html;
   std::vector<std::string> scripts;
   auto best = (*store)->Best(run->id);
   if (best.ok() && best->has_value()) {
     const store::BestRecord& b = **best;
-    if (Status s = WriteGenomeFile(o.out + "/best.genome", b.genome,
-                                   "run " + std::to_string(run->id) + " '" + run->name +
-                                       "' generation " + std::to_string(b.generation) +
-                                       " index " + std::to_string(b.index));
+    if (Status s =
+            WriteGenomeFile(o.out + "/best.genome", b.genome,
+                            "run " + std::to_string(run->id) + " '" + run->name + "' generation " +
+                                std::to_string(b.generation) + " index " + std::to_string(b.index));
         !s.ok())
       return Fail(s.error().message, 1);
     ReplayService replays(ReplayOptions(o.cache_dir, o.replay_wall_limit_seconds));
@@ -144,32 +147,40 @@ int Report(const ReportOptions& o) {
     // The setup and its files beside the genome: the report's replay command runs anywhere.
     auto setup = ParseSetupText(run->setup_text, "run " + std::to_string(run->id));
     if (!setup.ok()) return Fail(setup.error().message, 1);
-    auto written = WriteSetupFilesInto(*setup, o.out, [&](const std::string& hash) -> Result<std::string> {
-      return files->at(hash);
-    });
+    auto written = WriteSetupFilesInto(
+        *setup, o.out,
+        [&](const std::string& hash) -> Result<std::string> { return files->at(hash); });
     if (!written.ok()) return Fail(written.error().message, 1);
-    if (Status s = WriteFile(o.out + "/setup.pbtxt", SetupToText(*setup)); !s.ok()) return Fail(s.error().message, 1);
-    auto path = replays.Make({run->setup_text, run->setup_hash, b.genome, b.episode_seed,
-                              std::move(*files)});
+    if (Status s = WriteFile(o.out + "/setup.pbtxt", SetupToText(*setup)); !s.ok())
+      return Fail(s.error().message, 1);
+    auto path = replays.Make(
+        {run->setup_text, run->setup_hash, b.genome, b.episode_seed, std::move(*files)});
     if (!path.ok()) return Fail("replay of the best individual: " + path.error().message, 1);
     const std::string json = ReadFile(*path);
     fs::copy_file(*path, o.out + "/best-replay.json", fs::copy_options::overwrite_existing, ec);
     // A script, not fetched JSON: browsers refuse fetch() from file:// pages.
-    if (Status s = WriteFile(o.out + "/best-replay.js", "window.SIMLOID_REPLAY = " + json + ";\n"); !s.ok())
+    if (Status s = WriteFile(o.out + "/best-replay.js", "window.SIMLOID_REPLAY = " + json + ";\n");
+        !s.ok())
       return Fail(s.error().message, 1);
     char fit[40];
     std::snprintf(fit, sizeof fit, "%.17g", b.fitness);
-    replay_html = "<section class=\"card\"><h2>Best individual: generation " + std::to_string(b.generation) +
-                  ", #" + std::to_string(b.index) + "</h2><p>Stored fitness <span class=\"mono\" "
-                  "id=\"stored-fitness\">" + fit + "</span>, episode seed " + std::to_string(b.episode_seed) +
-                  ". Genome: <a href=\"best.genome\">best.genome</a> (replay it with <span class=\"mono\">"
-                  "evo-worker eval --setup setup.pbtxt --genome best.genome --episode-seed " + std::to_string(b.episode_seed) +
-                  "</span>), replay data: <a href=\"best-replay.json\">best-replay.json</a>.</p>"
-                  "<div id=\"replay-status\" class=\"status\">Loading the replay…</div><div id=\"replay\">"
-                  "</div></section><div id=\"replay-plots\"></div>";
+    replay_html =
+        "<section class=\"card\"><h2>Best individual: generation " + std::to_string(b.generation) +
+        ", #" + std::to_string(b.index) +
+        "</h2><p>Stored fitness <span class=\"mono\" "
+        "id=\"stored-fitness\">" +
+        fit + "</span>, episode seed " + std::to_string(b.episode_seed) +
+        ". Genome: <a href=\"best.genome\">best.genome</a> (replay it with <span class=\"mono\">"
+        "evo-worker eval --setup setup.pbtxt --genome best.genome --episode-seed " +
+        std::to_string(b.episode_seed) +
+        "</span>), replay data: <a href=\"best-replay.json\">best-replay.json</a>.</p>"
+        "<div id=\"replay-status\" class=\"status\">Loading the replay…</div><div id=\"replay\">"
+        "</div></section><div id=\"replay-plots\"></div>";
     scripts = {"three.min.js", "OrbitControls.js", "plot.js", "best-replay.js", "replay.js"};
   } else {
-    replay_html = "<section class=\"card\"><p class=\"dim\">No completed generation: no best individual to replay.</p></section>";
+    replay_html =
+        "<section class=\"card\"><p class=\"dim\">No completed generation: no best individual to "
+        "replay.</p></section>";
   }
   for (const std::string& name : viewer::AssetNames())
     if (Status s = WriteFile(o.out + "/assets/" + name, std::string(viewer::Asset(name))); !s.ok())
@@ -177,7 +188,8 @@ int Report(const ReportOptions& o) {
   for (const char* name : {"three.min.js", "OrbitControls.js"}) {
     auto text = viewer::ThreeJsFile(name);
     if (!text.ok()) return Fail(text.error().message, 1);
-    if (Status s = WriteFile(o.out + "/assets/" + name, *text); !s.ok()) return Fail(s.error().message, 1);
+    if (Status s = WriteFile(o.out + "/assets/" + name, *text); !s.ok())
+      return Fail(s.error().message, 1);
   }
   fs::rename(o.out + "/best-replay.js", o.out + "/assets/best-replay.js", ec);
 
@@ -192,16 +204,18 @@ int Report(const ReportOptions& o) {
     for (size_t at = parts.find(link); at != std::string::npos; at = parts.find(link, at))
       parts.replace(at, 7, " data-server-href=\"");
   }
-  page.body_html = "<h1>Run " + std::to_string(run->id) + " '" + viewer::Escape(run->name) + "'</h1>" +
-                   parts + "<section class=\"card\"><h2>Fitness, log-x</h2>" + *logx + "</section>" +
-                   replay_html + "<section class=\"card\"><h2>Setup</h2><pre id=\"setup\">" +
-                   viewer::Escape(run->setup_text) + "</pre></section><footer>Written by evo-ctl report; "
-                   "opens from disk, no server needed. Files: fitness.svg, fitness-logx.svg, best.genome, "
-                   "best-replay.json.</footer>";
+  page.body_html =
+      "<h1>Run " + std::to_string(run->id) + " '" + viewer::Escape(run->name) + "'</h1>" + parts +
+      "<section class=\"card\"><h2>Fitness, log-x</h2>" + *logx + "</section>" + replay_html +
+      "<section class=\"card\"><h2>Setup</h2><pre id=\"setup\">" + viewer::Escape(run->setup_text) +
+      "</pre></section><footer>Written by evo-ctl report; "
+      "opens from disk, no server needed. Files: fitness.svg, fitness-logx.svg, best.genome, "
+      "best-replay.json.</footer>";
   page.scripts = scripts;
   auto html = viewer::RenderPage(page, viewer::AssetMode::kFolder);
   if (!html.ok()) return Fail(html.error().message, 1);
-  if (Status s = WriteFile(o.out + "/index.html", *html); !s.ok()) return Fail(s.error().message, 1);
+  if (Status s = WriteFile(o.out + "/index.html", *html); !s.ok())
+    return Fail(s.error().message, 1);
   std::printf("%s/index.html\n", o.out.c_str());
   return 0;
 }

@@ -8,8 +8,8 @@ namespace simloid::web {
 struct ServeOptions {
   std::string db;
   std::string http = "127.0.0.1:8080";
-  std::string url_file;    // written once listening (tests, scripts)
-  std::string cache_dir;   // replay cache; default DefaultReplayCacheDir()
+  std::string url_file;   // written once listening (tests, scripts)
+  std::string cache_dir;  // replay cache; default DefaultReplayCacheDir()
   double replay_wall_limit_seconds = 120;
 };
 // Serves until SIGINT/SIGTERM.

@@ -40,9 +40,12 @@ std::string Duration(double seconds) {
   if (seconds < 0) seconds = 0;
   const long s = std::lround(seconds);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh %02ldm", s / 3600, s / 60 % 60);
-  else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm %02lds", s / 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%lds", s);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh %02ldm", s / 3600, s / 60 % 60);
+  else if (s >= 60)
+    std::snprintf(buf, sizeof buf, "%ldm %02lds", s / 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lds", s);
   return buf;
 }
 
@@ -64,9 +67,11 @@ Response Page(const viewer::Page& page, const PageContext& ctx, int status = 200
 }
 
 std::string Footer(const PageContext& ctx) {
-  return "<footer>" + std::string(ctx.live ? "Live view of evo-master's database " : "Read-only view of ") +
+  return "<footer>" +
+         std::string(ctx.live ? "Live view of evo-master's database " : "Read-only view of ") +
          "<span class=\"mono\">" + Escape(ctx.source) +
-         "</span>. Nothing here changes a run: control stays with evo-ctl. <span id=\"updated\"></span></footer>";
+         "</span>. Nothing here changes a run: control stays with evo-ctl. <span "
+         "id=\"updated\"></span></footer>";
 }
 
 // A store error other than "no such run" is the database's (damaged, locked, unreadable).
@@ -186,18 +191,19 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
     const master::RunStatus s = master::RunStatusFromRecord(r);
     const master::Progress progress = master::FormatProgress(
         r.generation, s.max_generations, r.evaluations, s.max_evaluations, s.population);
-    t += "<tr class=\"run\" data-run=\"" + std::to_string(r.id) + "\"><td class=\"num\">" +
-         std::to_string(r.id) + "</td><td><a href=\"" + RunHref(r) + "\">" + Escape(r.name) +
-         "</a></td><td>" + StateBadge(r.state) +
-         (r.stop_reason.empty() ? "" : " <span class=\"dim\">" + Escape(r.stop_reason) + "</span>") +
-         "</td><td class=\"num\">" + progress.generation +
-         "</td><td class=\"num\">" + Opt(r.best_so_far) + "</td><td class=\"num\">" +
-         Opt(r.mean_fitness) + "</td><td class=\"num\">" + progress.evaluations +
-         "</td><td class=\"num\">" + Fixed(r.evals_per_second, 1) + "</td><td>" +
-         When(r.created_at) + "</td><td class=\"mono dim\">" + Escape(r.setup_hash.substr(0, 10)) +
-         "</td></tr>";
+    t +=
+        "<tr class=\"run\" data-run=\"" + std::to_string(r.id) + "\"><td class=\"num\">" +
+        std::to_string(r.id) + "</td><td><a href=\"" + RunHref(r) + "\">" + Escape(r.name) +
+        "</a></td><td>" + StateBadge(r.state) +
+        (r.stop_reason.empty() ? "" : " <span class=\"dim\">" + Escape(r.stop_reason) + "</span>") +
+        "</td><td class=\"num\">" + progress.generation + "</td><td class=\"num\">" +
+        Opt(r.best_so_far) + "</td><td class=\"num\">" + Opt(r.mean_fitness) +
+        "</td><td class=\"num\">" + progress.evaluations + "</td><td class=\"num\">" +
+        Fixed(r.evals_per_second, 1) + "</td><td>" + When(r.created_at) +
+        "</td><td class=\"mono dim\">" + Escape(r.setup_hash.substr(0, 10)) + "</td></tr>";
   }
-  if (runs->empty()) t += "<tr><td colspan=\"10\" class=\"dim\">No runs in this file yet.</td></tr>";
+  if (runs->empty())
+    t += "<tr><td colspan=\"10\" class=\"dim\">No runs in this file yet.</td></tr>";
   t += "</tbody></table></section>";
   const Json* workers = Member(*status, "workers");
   t += "<section class=\"card\"><h2>Workers attached</h2>";
@@ -205,7 +211,8 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
     t += "<p class=\"dim\" id=\"workers\">None attached now.</p>";
   } else {
     t += "<table class=\"list\" id=\"workers\"><thead><tr><th>name</th><th>host</th>"
-         "<th class=\"num\">evaluations</th><th class=\"num\">evals/s</th><th>build</th></tr></thead><tbody>";
+         "<th class=\"num\">evaluations</th><th "
+         "class=\"num\">evals/s</th><th>build</th></tr></thead><tbody>";
     for (const Json& w : *workers) {
       auto str = [&](const char* k) {
         const Json* v = Member(w, k);
@@ -227,7 +234,8 @@ Response RunsPage(store::Store& store, const PageContext& ctx, bool fragment) {
   viewer::Page page;
   page.title = "Simloid Evo: runs";
   page.crumbs_html = "runs";
-  page.body_html = "<h1>Evolution runs</h1><div id=\"live\" data-live=\"2\">" + t + "</div>" + Footer(ctx);
+  page.body_html =
+      "<h1>Evolution runs</h1><div id=\"live\" data-live=\"2\">" + t + "</div>" + Footer(ctx);
   page.scripts = {"live.js"};
   return Page(page, ctx);
 }
@@ -257,30 +265,34 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
                                  "</span> (the first error of the streak; evo-ctl resume retries)");
   const master::Progress progress = master::FormatProgress(
       r.generation, s.max_generations, r.evaluations, s.max_evaluations, s.population);
-  kv("generation", std::to_string(r.generation) + " (counted from 0" +
-                       (progress.budget_ends_first
-                            ? "; the run ends at its budget of " + std::to_string(s.max_evaluations) + " evaluations)"
-                        : s.max_generations ? "; limit " + std::to_string(s.max_generations) + " generations)"
-                                            : ")"));
+  kv("generation",
+     std::to_string(r.generation) + " (counted from 0" +
+         (progress.budget_ends_first ? "; the run ends at its budget of " +
+                                           std::to_string(s.max_evaluations) + " evaluations)"
+          : s.max_generations ? "; limit " + std::to_string(s.max_generations) + " generations)"
+                              : ")"));
   kv("population", std::to_string(s.population));
-  kv("best fitness", "<span class=\"mono\">" + Opt(r.best_so_far, 6) +
-                         "</span> (the run's best; the last completed generation's: " +
-                         Opt(r.best_fitness, 6) + ")" +
-                         (s.noisy_fitness
-                              ? "<br><span class=\"dim\" id=\"noisy-best\">The luckiest draw over worlds "
-                                "drawn anew each generation, not what it walks: pick a genome to "
-                                "deploy with scripts/pick-gait.</span>"
-                              : ""));
+  kv("best fitness",
+     "<span class=\"mono\">" + Opt(r.best_so_far, 6) +
+         "</span> (the run's best; the last completed generation's: " + Opt(r.best_fitness, 6) +
+         ")" +
+         (s.noisy_fitness
+              ? "<br><span class=\"dim\" id=\"noisy-best\">The luckiest draw over worlds "
+                "drawn anew each generation, not what it walks: pick a genome to "
+                "deploy with scripts/pick-gait.</span>"
+              : ""));
   kv("mean fitness", "<span class=\"mono\">" + Opt(r.mean_fitness, 6) + "</span>");
-  kv("evaluations", std::to_string(r.evaluations) +
-                        (s.max_evaluations ? " of a budget of " + std::to_string(s.max_evaluations) : "") +
-                        " (" + std::to_string(r.duplicates) + " duplicate, " +
-                        std::to_string(r.stale) + " stale results dropped)");
+  kv("evaluations",
+     std::to_string(r.evaluations) +
+         (s.max_evaluations ? " of a budget of " + std::to_string(s.max_evaluations) : "") + " (" +
+         std::to_string(r.duplicates) + " duplicate, " + std::to_string(r.stale) +
+         " stale results dropped)");
   kv("evaluations/s", Fixed(r.evals_per_second, 2));
   // seconds_to_limit is to whichever limit comes first, the generations or the budget.
   if (s.seconds_to_limit) kv("time to the limit", "about " + Duration(*s.seconds_to_limit));
   kv("started", When(r.created_at));
-  if (r.finished_at) kv("ended", When(*r.finished_at) + " after " + Duration(*r.finished_at - r.created_at));
+  if (r.finished_at)
+    kv("ended", When(*r.finished_at) + " after " + Duration(*r.finished_at - r.created_at));
   kv("run seed", std::to_string(r.seed));
   kv("setup hash", "<span class=\"mono\">" + Escape(r.setup_hash) + "</span>");
   b += "</dl></section>";
@@ -291,9 +303,12 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   if (current.ok()) {
     size_t done = 0, failed = 0, pending = 0;
     for (const auto& i : *current) {
-      if (i.status == store::ItemStatus::kDone) ++done;
-      else if (i.status == store::ItemStatus::kFailed) ++failed;
-      else ++pending;
+      if (i.status == store::ItemStatus::kDone)
+        ++done;
+      else if (i.status == store::ItemStatus::kFailed)
+        ++failed;
+      else
+        ++pending;
     }
     b += "<p>Generation " + std::to_string(r.generation) + ": " + std::to_string(done) +
          " evaluated, " + std::to_string(pending) + " pending, " + std::to_string(failed) +
@@ -302,7 +317,8 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   auto setup = ParseSetupText(r.setup_text, "run " + std::to_string(r.id));
   if (setup.ok()) {
     const std::string text = EvolutionInForceText(setup->evolution());
-    b += "<p class=\"dim\">Parameters in force (evo-ctl set changes them between generations):</p><pre id=\"evolution\">" +
+    b += "<p class=\"dim\">Parameters in force (evo-ctl set changes them between "
+         "generations):</p><pre id=\"evolution\">" +
          Escape(text) + "</pre>";
   }
   b += "</section></div>";
@@ -317,8 +333,9 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   b += "<div class=\"grid2\"><section class=\"card\"><h2>Top individuals</h2>";
   if (best->has_value()) {
     const store::BestRecord& x = **best;
-    b += "<p>Best of the run: <a id=\"best-link\" href=\"" + IndividualHref(r.id, x.generation, x.index) +
-         "\">generation " + std::to_string(x.generation) + ", #" + std::to_string(x.index) +
+    b += "<p>Best of the run: <a id=\"best-link\" href=\"" +
+         IndividualHref(r.id, x.generation, x.index) + "\">generation " +
+         std::to_string(x.generation) + ", #" + std::to_string(x.index) +
          "</a>, fitness <span class=\"mono\">" + Fixed(x.fitness, 6) + "</span></p>";
   }
   // The latest completed generation's ranking (reading every generation's individuals would
@@ -338,11 +355,13 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
       if (ranked.size() > 10) ranked.resize(10);
       b += "<p class=\"dim\">Generation " + std::to_string(*last_done) +
            " (the last completed), best first:</p><table class=\"list\" id=\"top\"><thead><tr>"
-           "<th class=\"num\">#</th><th class=\"num\">fitness</th><th>origin</th><th>ended</th></tr></thead><tbody>";
+           "<th class=\"num\">#</th><th "
+           "class=\"num\">fitness</th><th>origin</th><th>ended</th></tr></thead><tbody>";
       for (const auto& i : ranked) {
-        b += "<tr><td class=\"num\"><a href=\"" + IndividualHref(r.id, *last_done, i.index) + "\">" +
-             std::to_string(i.index) + "</a></td><td class=\"num mono\">" + Fixed(*i.fitness, 6) +
-             "</td><td>" + Escape(i.origin) + (i.mutated ? ", mutated" : "") + "</td><td>" +
+        b += "<tr><td class=\"num\"><a href=\"" + IndividualHref(r.id, *last_done, i.index) +
+             "\">" + std::to_string(i.index) + "</a></td><td class=\"num mono\">" +
+             Fixed(*i.fitness, 6) + "</td><td>" + Escape(i.origin) +
+             (i.mutated ? ", mutated" : "") + "</td><td>" +
              (i.abort_reason.empty() ? "full length" : Escape(i.abort_reason)) + "</td></tr>";
       }
       b += "</tbody></table>";
@@ -350,20 +369,25 @@ Response RunPage(store::Store& store, const std::string& run_key, bool log_x,
   } else {
     b += "<p class=\"dim\">No generation has completed yet.</p>";
   }
-  b += "</section><section class=\"card\"><h2>Events</h2><table class=\"list\" id=\"events\"><tbody>";
+  b += "</section><section class=\"card\"><h2>Events</h2><table class=\"list\" "
+       "id=\"events\"><tbody>";
   size_t shown = 0;
   for (auto it = events->rbegin(); it != events->rend() && shown < 30; ++it, ++shown)
     b += "<tr><td>" + When(it->time) + "</td><td>" + Escape(it->kind) + "</td><td class=\"dim\">" +
          Escape(it->detail) + "</td></tr>";
   if (events->empty()) b += "<tr><td class=\"dim\">none</td></tr>";
   b += "</tbody></table>";
-  if (events->size() > shown) b += "<p class=\"dim\">" + std::to_string(events->size() - shown) + " older events not shown.</p>";
+  if (events->size() > shown)
+    b += "<p class=\"dim\">" + std::to_string(events->size() - shown) +
+         " older events not shown.</p>";
   b += "</section></div>";
   if (fragment) return {200, "text/html; charset=utf-8", b};
 
   std::string page_body = "<h1>Run " + std::to_string(r.id) + " '" + Escape(r.name) + "' " +
                           StateBadge(r.state) + "</h1>";
-  page_body += (r.state == store::RunState::kRunning ? "<div id=\"live\" data-live=\"3\">" : "<div id=\"live\">") + b + "</div>";
+  page_body += (r.state == store::RunState::kRunning ? "<div id=\"live\" data-live=\"3\">"
+                                                     : "<div id=\"live\">") +
+               b + "</div>";
   page_body += "<section class=\"card\"><h2>Setup</h2><pre id=\"setup\">" + Escape(r.setup_text) +
                "</pre></section>" + Footer(ctx);
   viewer::Page page;
@@ -390,10 +414,10 @@ Result<StoredIndividual> FindIndividual(store::Store& store, const std::string& 
   for (const auto& i : *inds) {
     if (i.index == index) return StoredIndividual{*run, i, generation};
   }
-  return MakeError("run " + std::to_string(run->id) + " '" + run->name + "' has no individual " +
-                   std::to_string(index) + " in generation " + std::to_string(generation) +
-                   (inds->empty() ? " (no such generation)"
-                                  : " (it has " + std::to_string(inds->size()) + ")"));
+  return MakeError(
+      "run " + std::to_string(run->id) + " '" + run->name + "' has no individual " +
+      std::to_string(index) + " in generation " + std::to_string(generation) +
+      (inds->empty() ? " (no such generation)" : " (it has " + std::to_string(inds->size()) + ")"));
 }
 
 Response IndividualPage(store::Store& store, const std::string& run_key, uint64_t generation,
@@ -401,51 +425,62 @@ Response IndividualPage(store::Store& store, const std::string& run_key, uint64_
   int status = 404;
   auto found = FindIndividual(store, run_key, generation, index, &status);
   if (!found.ok())
-    return ErrorPage(status, status == 404 ? "Not found" : "Database unavailable", found.error().message);
+    return ErrorPage(status, status == 404 ? "Not found" : "Database unavailable",
+                     found.error().message);
   const store::RunRecord& r = found->run;
   const store::IndividualRecord& i = found->individual;
   std::string b = "<h1>Run " + std::to_string(r.id) + " '" + Escape(r.name) + "', generation " +
                   std::to_string(generation) + ", individual " + std::to_string(index) + "</h1>";
-  const std::string api = "/api/replay/" + std::to_string(r.id) + "/" + std::to_string(generation) + "/" +
-                          std::to_string(index);
-  b += "<section class=\"card\"><h2>Replay</h2><div id=\"replay-status\" class=\"status\">Loading the "
-       "replay…</div><div id=\"replay\" data-src=\"" + api + "\"></div></section>";
+  const std::string api = "/api/replay/" + std::to_string(r.id) + "/" + std::to_string(generation) +
+                          "/" + std::to_string(index);
+  b += "<section class=\"card\"><h2>Replay</h2><div id=\"replay-status\" class=\"status\">Loading "
+       "the "
+       "replay…</div><div id=\"replay\" data-src=\"" +
+       api + "\"></div></section>";
   b += "<section class=\"card\"><h2>Stored result</h2><dl class=\"kv\">";
   auto kv = [&](const std::string& k, const std::string& v) {
     b += "<dt>" + Escape(k) + "</dt><dd>" + v + "</dd>";
   };
   char fit[40];
   std::snprintf(fit, sizeof fit, "%.17g", i.fitness.value_or(NAN));
-  kv("fitness", i.fitness ? "<span class=\"mono\" id=\"stored-fitness\">" + std::string(fit) + "</span>" : "–");
-  kv("status", Escape(store::StateName(i.status)) + (i.abort_reason.empty() ? "" : " (" + Escape(i.abort_reason) + ")"));
+  kv("fitness", i.fitness
+                    ? "<span class=\"mono\" id=\"stored-fitness\">" + std::string(fit) + "</span>"
+                    : "–");
+  kv("status", Escape(store::StateName(i.status)) +
+                   (i.abort_reason.empty() ? "" : " (" + Escape(i.abort_reason) + ")"));
   std::string origin = Escape(i.origin) + (i.mutated ? ", mutated" : "");
   if (generation > 0) {
     for (int32_t p : {i.parent_a, i.parent_b})
       if (p >= 0)
-        origin += " · parent <a href=\"" + IndividualHref(r.id, generation - 1, static_cast<uint32_t>(p)) +
-                  "\">" + std::to_string(generation - 1) + "/" + std::to_string(p) + "</a>";
+        origin += " · parent <a href=\"" +
+                  IndividualHref(r.id, generation - 1, static_cast<uint32_t>(p)) + "\">" +
+                  std::to_string(generation - 1) + "/" + std::to_string(p) + "</a>";
   }
   kv("origin", origin);
   kv("episode seed", "<span class=\"mono\">" + std::to_string(i.episode_seed) + "</span>");
   kv("simulated", Fixed(i.sim_seconds, 2) + " s in " + std::to_string(i.steps) + " steps, " +
-                      Fixed(i.wall_seconds, 2) + " s wall on " + Escape(i.worker.empty() ? "–" : i.worker));
+                      Fixed(i.wall_seconds, 2) + " s wall on " +
+                      Escape(i.worker.empty() ? "–" : i.worker));
   kv("build", "<span class=\"mono\">" + Escape(i.build_id.empty() ? "–" : i.build_id) + "</span>");
-  b += "</dl><details><summary>genome (" + std::to_string(i.genome.size()) + " genes)</summary><pre>";
+  b += "</dl><details><summary>genome (" + std::to_string(i.genome.size()) +
+       " genes)</summary><pre>";
   for (size_t k = 0; k < i.genome.size(); ++k) {
     char g[40];
     std::snprintf(g, sizeof g, "%.17g", i.genome[k]);
     b += std::to_string(k) + "\t" + g + "\n";
   }
   b += "</pre></details><p>";
-  if (index > 0) b += "<a href=\"" + IndividualHref(r.id, generation, index - 1) + "\">← previous</a> · ";
+  if (index > 0)
+    b += "<a href=\"" + IndividualHref(r.id, generation, index - 1) + "\">← previous</a> · ";
   b += "<a href=\"" + IndividualHref(r.id, generation, index + 1) + "\">next →</a> · <a href=\"" +
        RunHref(r) + "\">run " + std::to_string(r.id) + "</a></p></section>";
   b += "<div id=\"replay-plots\"></div>" + Footer(ctx);
   viewer::Page page;
-  page.title = "Run " + std::to_string(r.id) + " g" + std::to_string(generation) + " #" + std::to_string(index);
-  page.crumbs_html = "<a href=\"/\">runs</a> / <a href=\"" + RunHref(r) + "\">run " + std::to_string(r.id) +
-                     " " + Escape(r.name) + "</a> / generation " + std::to_string(generation) +
-                     " / individual " + std::to_string(index);
+  page.title = "Run " + std::to_string(r.id) + " g" + std::to_string(generation) + " #" +
+               std::to_string(index);
+  page.crumbs_html = "<a href=\"/\">runs</a> / <a href=\"" + RunHref(r) + "\">run " +
+                     std::to_string(r.id) + " " + Escape(r.name) + "</a> / generation " +
+                     std::to_string(generation) + " / individual " + std::to_string(index);
   page.body_html = b;
   page.scripts = {"three.min.js", "OrbitControls.js", "plot.js", "replay.js"};
   return Page(page, ctx);

@@ -49,8 +49,8 @@ Result<std::string> FitnessSvg(store::Store& store, const store::RunRecord& run,
 
 struct PageContext {
   viewer::AssetMode assets = viewer::AssetMode::kServer;
-  bool live = false;  // served by the master itself
-  std::string source; // the database path, shown in the footer
+  bool live = false;   // served by the master itself
+  std::string source;  // the database path, shown in the footer
 };
 
 // fragment = only the part that live pages reload.

@@ -21,7 +21,7 @@
 namespace simloid::web {
 
 Result<std::map<std::string, std::string>> SetupFilesFromStore(store::Store& store,
-                                                                const std::string& setup_text) {
+                                                               const std::string& setup_text) {
   auto setup = ParseSetupText(setup_text, "stored setup");
   if (!setup.ok()) return setup.error();
   std::map<std::string, std::string> files;
@@ -67,13 +67,16 @@ Result<std::string> WorkerNextToSelf() {
   fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return MakeError("cannot find this executable: " + ec.message());
   fs::path worker = self.parent_path() / "evo-worker";
-  if (!fs::exists(worker)) return MakeError(worker.string() + ": evo-worker not found next to this program");
+  if (!fs::exists(worker))
+    return MakeError(worker.string() + ": evo-worker not found next to this program");
   return worker.string();
 }
 
 std::string DefaultReplayCacheDir() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/simloid/replays";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/simloid/replays";
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    return std::string(x) + "/simloid/replays";
+  if (const char* h = std::getenv("HOME"); h && *h)
+    return std::string(h) + "/.cache/simloid/replays";
   return "/tmp/simloid-replays";
 }
 
@@ -93,8 +96,8 @@ ReplayService::~ReplayService() {
 }
 
 std::string ReplayService::CachePath(const ReplayRequest& r) const {
-  return options_.cache_dir + "/replay-" + r.setup_hash.substr(0, 16) + "-" +
-         GenomeHash(r.genome) + "-" + std::to_string(r.episode_seed) + ".json";
+  return options_.cache_dir + "/replay-" + r.setup_hash.substr(0, 16) + "-" + GenomeHash(r.genome) +
+         "-" + std::to_string(r.episode_seed) + ".json";
 }
 
 ReplayService::State ReplayService::Request(const ReplayRequest& request) {
@@ -166,24 +169,29 @@ void ReplayService::Loop() {
 Status ReplayService::Simulate(const Job& job) {
   std::error_code ec;
   fs::create_directories(options_.cache_dir, ec);
-  if (ec) return MakeError(options_.cache_dir + ": cannot create the replay cache: " + ec.message());
-  const std::string base = job.path.substr(0, job.path.size() - 5) + ".tmp" + std::to_string(getpid());
+  if (ec)
+    return MakeError(options_.cache_dir + ": cannot create the replay cache: " + ec.message());
+  const std::string base =
+      job.path.substr(0, job.path.size() - 5) + ".tmp" + std::to_string(getpid());
   const std::string setup = base + ".pbtxt", genome = base + ".genome", out = base + ".json",
                     log = base + ".log";
   // The files go to the cache's files/ folder, named by content, so replays share them.
   auto parsed = ParseSetupText(job.request.setup_text, "setup " + job.request.setup_hash);
   if (!parsed.ok()) return parsed.error();
-  auto written = WriteSetupFilesInto(*parsed, options_.cache_dir, [&](const std::string& hash) -> Result<std::string> {
-    auto it = job.request.files.find(hash);
-    if (it == job.request.files.end()) return MakeError("file sha256:" + hash + " is not in the database");
-    return it->second;
-  });
+  auto written = WriteSetupFilesInto(
+      *parsed, options_.cache_dir, [&](const std::string& hash) -> Result<std::string> {
+        auto it = job.request.files.find(hash);
+        if (it == job.request.files.end())
+          return MakeError("file sha256:" + hash + " is not in the database");
+        return it->second;
+      });
   if (!written.ok()) return written.error();
   std::ofstream(setup) << SetupToText(*parsed);
   if (Status s = WriteGenomeFile(genome, job.request.genome); !s.ok()) return s;
   const std::string seed = std::to_string(job.request.episode_seed);
-  std::vector<std::string> args = {options_.worker_path, "eval", "--setup", setup, "--genome",
-                                   genome, "--episode-seed", seed, "--replay", out};
+  std::vector<std::string> args = {options_.worker_path, "eval", "--setup",        setup,
+                                   "--genome",           genome, "--episode-seed", seed,
+                                   "--replay",           out};
   // Everything the child needs is made before fork: the server has other threads, so the
   // child may only call async-signal-safe functions until exec.
   std::vector<char*> argv;
@@ -238,7 +246,8 @@ Status ReplayService::Simulate(const Job& job) {
   if (timed_out) {
     fs::remove(out, ec);
     return MakeError("evo-worker eval --replay ran past the " +
-                     std::to_string(static_cast<int>(options_.wall_limit_seconds)) + " s wall limit");
+                     std::to_string(static_cast<int>(options_.wall_limit_seconds)) +
+                     " s wall limit");
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     fs::remove(out, ec);

@@ -32,7 +32,7 @@ struct ReplayRequest {
 
 // Those contents for a run's stored setup, from its database.
 Result<std::map<std::string, std::string>> SetupFilesFromStore(store::Store& store,
-                                                                const std::string& setup_text);
+                                                               const std::string& setup_text);
 
 struct ReplayServiceOptions {
   std::string worker_path;  // evo-worker

@@ -42,7 +42,8 @@ Result<std::pair<std::string, int>> ParseHttpAddress(const std::string& text) {
   }
   uint64_t p = 0;
   if (!ParseNumber(port, p) || p > 65535)
-    return MakeError("--http " + text + ": expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0 = any free port)");
+    return MakeError("--http " + text +
+                     ": expected HOST:PORT, e.g. 127.0.0.1:8080 (port 0 = any free port)");
   return std::pair<std::string, int>(host, static_cast<int>(p));
 }
 
@@ -76,7 +77,8 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   };
 
   http.Get("/", [=](const httplib::Request& req, httplib::Response& res) {
-    with_store(res, false, [&](store::Store& st) { return RunsPage(st, ctx, flag(req, "fragment")); });
+    with_store(res, false,
+               [&](store::Store& st) { return RunsPage(st, ctx, flag(req, "fragment")); });
   });
   http.Get("/api/runs", [=](const httplib::Request&, httplib::Response& res) {
     with_store(res, true, [&](store::Store& st) -> Response {
@@ -101,23 +103,27 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
       return {200, "image/svg+xml", *svg};
     });
   });
-  http.Get(R"(/api/runs/([^/]+)/history)", [=](const httplib::Request& req, httplib::Response& res) {
-    const std::string run = req.matches[1];
-    with_store(res, true, [&](store::Store& st) { return HistoryJson(st, run); });
-  });
-  http.Get(R"(/runs/([^/]+)/generations/([^/]+)/individuals/([^/]+))",
+  http.Get(R"(/api/runs/([^/]+)/history)",
            [=](const httplib::Request& req, httplib::Response& res) {
-             uint64_t g = 0, i = 0;
-             if (!ParseNumber(req.matches[2], g) || !ParseNumber(req.matches[3], i) || i > UINT32_MAX) {
-               Send(res, ErrorPage(404, "Not found", "generation and individual are numbers: " + req.path));
-               return;
-             }
              const std::string run = req.matches[1];
-             with_store(res, false, [&](store::Store& st) {
-               return IndividualPage(st, run, g, static_cast<uint32_t>(i), ctx);
-             });
+             with_store(res, true, [&](store::Store& st) { return HistoryJson(st, run); });
            });
-  http.Get(R"(/api/replay/([^/]+)/([^/]+)/([^/]+))", [=](const httplib::Request& req, httplib::Response& res) {
+  http.Get(
+      R"(/runs/([^/]+)/generations/([^/]+)/individuals/([^/]+))",
+      [=](const httplib::Request& req, httplib::Response& res) {
+        uint64_t g = 0, i = 0;
+        if (!ParseNumber(req.matches[2], g) || !ParseNumber(req.matches[3], i) || i > UINT32_MAX) {
+          Send(res,
+               ErrorPage(404, "Not found", "generation and individual are numbers: " + req.path));
+          return;
+        }
+        const std::string run = req.matches[1];
+        with_store(res, false, [&](store::Store& st) {
+          return IndividualPage(st, run, g, static_cast<uint32_t>(i), ctx);
+        });
+      });
+  http.Get(R"(/api/replay/([^/]+)/([^/]+)/([^/]+))", [=](const httplib::Request& req,
+                                                         httplib::Response& res) {
     uint64_t g = 0, i = 0;
     if (!ParseNumber(req.matches[2], g) || !ParseNumber(req.matches[3], i) || i > UINT32_MAX) {
       Send(res, JsonError(404, "generation and individual are numbers: " + req.path));
@@ -129,8 +135,10 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
       auto found = FindIndividual(st, run, g, static_cast<uint32_t>(i), &status);
       if (!found.ok()) return JsonError(status, found.error().message);
       if (found->individual.status != store::ItemStatus::kDone)
-        return JsonError(409, "individual " + std::to_string(i) + " of generation " + std::to_string(g) +
-                                  " is " + store::StateName(found->individual.status) + ": nothing to replay yet");
+        return JsonError(409, "individual " + std::to_string(i) + " of generation " +
+                                  std::to_string(g) + " is " +
+                                  store::StateName(found->individual.status) +
+                                  ": nothing to replay yet");
       auto files = SetupFilesFromStore(st, found->run.setup_text);
       if (!files.ok()) return JsonError(500, files.error().message);
       ReplayRequest rq{found->run.setup_text, found->run.setup_hash, found->individual.genome,
@@ -167,8 +175,10 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   });
   // A view, never a control panel: anything but GET/HEAD is refused.
   auto refuse = [](const httplib::Request&, httplib::Response& res) {
-    Send(res, ErrorPage(405, "Method not allowed",
-                        "this server only shows runs; change them with evo-ctl (pause, resume, stop, set)"));
+    Send(res,
+         ErrorPage(
+             405, "Method not allowed",
+             "this server only shows runs; change them with evo-ctl (pause, resume, stop, set)"));
   };
   http.Post(R"(/.*)", refuse);
   http.Put(R"(/.*)", refuse);
@@ -178,16 +188,17 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     if (res.status == 404 && res.body.empty())
       Send(res, ErrorPage(404, "Not found", "no page at " + req.path));
   });
-  http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
-    std::string what = "internal error";
-    try {
-      std::rethrow_exception(ep);
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
-    Send(res, ErrorPage(500, "Internal error", what));
-  });
+  http.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+        std::string what = "internal error";
+        try {
+          std::rethrow_exception(ep);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        Send(res, ErrorPage(500, "Internal error", what));
+      });
 
   const auto [host, port] = *address;
   int bound = port;
@@ -195,8 +206,8 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     bound = http.bind_to_any_port(host);
     if (bound <= 0) return MakeError("--http " + options.http + ": cannot listen on " + host);
   } else if (!http.bind_to_port(host, port)) {
-    return MakeError("--http " + options.http + ": cannot listen on " + host + ":" + std::to_string(port) +
-                     " (in use, or not an address of this machine)");
+    return MakeError("--http " + options.http + ": cannot listen on " + host + ":" +
+                     std::to_string(port) + " (in use, or not an address of this machine)");
   }
   s->url_ = "http://" + (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" +
             std::to_string(bound);

@@ -20,7 +20,7 @@ namespace simloid::web {
 struct ServerOptions {
   std::string db_path;
   std::string http = "127.0.0.1:8080";  // HOST:PORT; port 0 = any free port
-  bool live = false;                     // run by evo-master (footer text only)
+  bool live = false;                    // run by evo-master (footer text only)
   ReplayServiceOptions replay;
 };
 

@@ -68,10 +68,10 @@ TEST(SetupFiles, MissingAndOversizedFilesNameFieldAndPath) {
   big.mutable_robot()->set_model(path);
   auto over = BundleSetupFiles(big);
   ASSERT_FALSE(over.ok());
-  EXPECT_NE(over.error().message.find("robot.model: " + path + ": " +
-                                      std::to_string(kMaxSetupFileBytes + 1) +
-                                      " bytes, more than the"),
-            std::string::npos)
+  EXPECT_NE(
+      over.error().message.find("robot.model: " + path + ": " +
+                                std::to_string(kMaxSetupFileBytes + 1) + " bytes, more than the"),
+      std::string::npos)
       << over.error().message;
 }
 

@@ -75,9 +75,10 @@ TEST_F(SetupLoaderTest, MissingFile) {
 }
 
 TEST_F(SetupLoaderTest, OverridesApplyInOrderAndAreChecked) {
-  auto s = LoadSetup({"", {"seed=7", "task.episode_seconds=10", "evolution.padding=COPY",
-                           "simulation.floor.type=ROUGH", "controller.pose.angles_rad.r_knee=0.5",
-                           "seed=9"}});
+  auto s = LoadSetup(
+      {"",
+       {"seed=7", "task.episode_seconds=10", "evolution.padding=COPY",
+        "simulation.floor.type=ROUGH", "controller.pose.angles_rad.r_knee=0.5", "seed=9"}});
   ASSERT_TRUE(s.ok()) << s.error().message;
   EXPECT_EQ(s->seed(), 9u);
   EXPECT_EQ(s->task().episode_seconds(), 10.0);
@@ -85,9 +86,9 @@ TEST_F(SetupLoaderTest, OverridesApplyInOrderAndAreChecked) {
   EXPECT_EQ(s->simulation().floor().type(), Floor::ROUGH);
   EXPECT_EQ(s->controller().pose().angles_rad().at("r_knee"), 0.5);
 
-  for (const char* bad : {"task.episode_secs=1", "task=1", "seed=abc", "seed=-1",
-                          "evolution.padding=SOMETIMES", "nonsense", "task.type.x=1",
-                          "simulation.step_seconds=1"}) {
+  for (const char* bad :
+       {"task.episode_secs=1", "task=1", "seed=abc", "seed=-1", "evolution.padding=SOMETIMES",
+        "nonsense", "task.type.x=1", "simulation.step_seconds=1"}) {
     auto r = LoadSetup({"", {bad}});
     ASSERT_FALSE(r.ok()) << bad;
     std::string field = std::string(bad).substr(0, std::string(bad).find('='));
@@ -103,8 +104,10 @@ TEST_F(SetupLoaderTest, RepeatedFieldsTakeAListFromSet) {
   const std::string file = Write("lists.pbtxt",
                                  "controller { type: \"sine\" sine { steer: \"knee\" } }\n"
                                  "randomization { step_seconds: [0.01, 0.02] }\n");
-  auto s = LoadSetup({file, {"controller.sine.steer=[\"hip_yaw\", \"hip_pitch\"]",
-                             "randomization.step_seconds=0.01", "randomization.floor_types=[FLAT, ROUGH]"}});
+  auto s =
+      LoadSetup({file,
+                 {"controller.sine.steer=[\"hip_yaw\", \"hip_pitch\"]",
+                  "randomization.step_seconds=0.01", "randomization.floor_types=[FLAT, ROUGH]"}});
   ASSERT_TRUE(s.ok()) << s.error().message;
   ASSERT_EQ(s->controller().sine().steer_size(), 2);
   EXPECT_EQ(s->controller().sine().steer(0), "hip_yaw");
@@ -120,7 +123,8 @@ TEST_F(SetupLoaderTest, RepeatedFieldsTakeAListFromSet) {
   ASSERT_FALSE(unquoted.ok());
   EXPECT_NE(unquoted.error().message.find("--set controller.sine.steer=[hip_yaw]: expected a list "
                                           "such as [\"a\", \"b\"] for SineParams.steer"),
-            std::string::npos) << unquoted.error().message;
+            std::string::npos)
+      << unquoted.error().message;
   // The list's values meet the same checks as the file's.
   auto too_long = LoadSetup({file, {"randomization.step_seconds=[0.5]"}});
   ASSERT_FALSE(too_long.ok());
@@ -130,8 +134,8 @@ TEST_F(SetupLoaderTest, RepeatedFieldsTakeAListFromSet) {
 
 // Issue 7: a range with min > max, K = 0 and a quantile outside [0, 1] name file:line.
 TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
-  auto bad_range = Write("range_order.pbtxt",
-                         "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
+  auto bad_range =
+      Write("range_order.pbtxt", "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
   auto s = LoadSetup({bad_range, {}});
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find(bad_range + ":2:14"), std::string::npos) << s.error().message;
@@ -148,7 +152,9 @@ TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
   EXPECT_NE(s.error().message.find(q + ":3:3"), std::string::npos) << s.error().message;
   EXPECT_NE(s.error().message.find("[0, 1]"), std::string::npos) << s.error().message;
   // A good section loads, and the shipped suite is valid.
-  auto good = Write("good.pbtxt", "randomization { floor_mu { min: 0.5 max: 0.9 } floor_types: [FLAT, ROUGH] }\n");
+  auto good =
+      Write("good.pbtxt",
+            "randomization { floor_mu { min: 0.5 max: 0.9 } floor_types: [FLAT, ROUGH] }\n");
   EXPECT_TRUE(LoadSetup({good, {}}).ok());
   auto suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/suites/standard.pbtxt", {}});
   EXPECT_TRUE(suite.ok()) << (suite.ok() ? "" : suite.error().message);
@@ -158,8 +164,9 @@ TEST_F(SetupLoaderTest, RandomizationAndEvaluationBadInputNamesFileLine) {
 // needs no file; beside ranges of the setup's own, a missing file or a suite without ranges it
 // is refused, naming the setup.
 TEST_F(SetupLoaderTest, RandomizationSuiteIsCopiedInOrRefused) {
-  Write("suites/lab.pbtxt", "name: \"lab\"\nrandomization { floor_mu { min: 0.6 max: 1.0 } "
-                            "latency_steps { min: 0 max: 2 } }\n");
+  Write("suites/lab.pbtxt",
+        "name: \"lab\"\nrandomization { floor_mu { min: 0.6 max: 1.0 } "
+        "latency_steps { min: 0 max: 2 } }\n");
   auto with_suite = Write("with_suite.pbtxt", "randomization_suite: \"suites/lab.pbtxt\"\n");
   auto s = LoadSetup({with_suite, {}});
   ASSERT_TRUE(s.ok()) << s.error().message;
@@ -169,31 +176,36 @@ TEST_F(SetupLoaderTest, RandomizationSuiteIsCopiedInOrRefused) {
   EXPECT_EQ(SetupToText(*s).find("randomization_suite"), std::string::npos);
   EXPECT_EQ(s->name(), "with_suite");  // only the ranges come from the suite
 
-  auto both = Write("both.pbtxt", "randomization_suite: \"suites/lab.pbtxt\"\n"
-                                  "randomization { floor_mu { min: 0.5 max: 0.9 } }\n");
+  auto both = Write("both.pbtxt",
+                    "randomization_suite: \"suites/lab.pbtxt\"\n"
+                    "randomization { floor_mu { min: 0.5 max: 0.9 } }\n");
   s = LoadSetup({both, {}});
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find(both + ": randomization_suite \"suites/lab.pbtxt\" and a "
-                                   "randomization section: expected one of them"),
-            std::string::npos) << s.error().message;
+                                          "randomization section: expected one of them"),
+            std::string::npos)
+      << s.error().message;
   auto missing = Write("missing.pbtxt", "randomization_suite: \"no/such.pbtxt\"\n");
   s = LoadSetup({missing, {}});
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find(missing + ": randomization_suite: no file \"no/such.pbtxt\""),
-            std::string::npos) << s.error().message;
+            std::string::npos)
+      << s.error().message;
   Write("suites/empty.pbtxt", "name: \"no ranges\"\n");
   auto empty = Write("empty_suite.pbtxt", "randomization_suite: \"suites/empty.pbtxt\"\n");
   s = LoadSetup({empty, {}});
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("expected a randomization section of its own"),
-            std::string::npos) << s.error().message;
+            std::string::npos)
+      << s.error().message;
   // A suite that names a suite (here itself) is refused, not followed round the loop.
   auto loop = Write("suites/loop.pbtxt", "randomization_suite: \"loop.pbtxt\"\n");
   s = LoadSetup({loop, {}});
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find(loop + ": randomization_suite: " + loop +
                                    ": randomization_suite in a suite file"),
-            std::string::npos) << s.error().message;
+            std::string::npos)
+      << s.error().message;
   // A bad range inside the suite names the suite's file and line.
   Write("suites/bad.pbtxt", "randomization {\n  floor_mu { min: 0.9 max: 0.5 }\n}\n");
   auto bad = Write("bad_suite.pbtxt", "randomization_suite: \"suites/bad.pbtxt\"\n");
@@ -245,8 +257,9 @@ TEST_F(SetupLoaderTest, AlgorithmFieldsAreChecked) {
   EXPECT_NE(s.error().message.find("--set evolution.cma_es.lambda"), std::string::npos)
       << s.error().message;
   // A valid CMA-ES setup, and a dumped one (every field written) loads again.
-  auto ok = LoadSetup({"", {"evolution.algorithm=CMA_ES", "evolution.cma_es.sigma0=0.2",
-                            "evolution.cma_es.restarts=BIPOP"}});
+  auto ok = LoadSetup({"",
+                       {"evolution.algorithm=CMA_ES", "evolution.cma_es.sigma0=0.2",
+                        "evolution.cma_es.restarts=BIPOP"}});
   ASSERT_TRUE(ok.ok()) << ok.error().message;
   auto dumped = Write("dumped.pbtxt", SetupToText(*ok));
   EXPECT_TRUE(LoadSetup({dumped, {}}).ok());
@@ -294,8 +307,8 @@ TEST_F(SetupLoaderTest, EvolutionInForceListsOnlyTheAlgorithmsFields) {
 }
 
 TEST_F(SetupLoaderTest, DumpRoundTripsAndHashIsStable) {
-  auto s = LoadSetup({"", {"seed=42", "controller.pose.angles_rad.l_knee=-0.25",
-                           "simulation.cfm=1e-7"}});
+  auto s = LoadSetup(
+      {"", {"seed=42", "controller.pose.angles_rad.l_knee=-0.25", "simulation.cfm=1e-7"}});
   ASSERT_TRUE(s.ok());
   std::string text = SetupToText(*s);
   // Every field is written, defaults too.

@@ -7,12 +7,25 @@
 namespace simloid::testing {
 
 inline const std::vector<std::string>& BioloidServos() {
-  static const std::vector<std::string> names = {
-      "r_shoulder_pitch", "l_shoulder_pitch", "r_shoulder_roll", "l_shoulder_roll",
-      "r_elbow",          "l_elbow",          "r_hip_yaw",       "l_hip_yaw",
-      "r_hip_roll",       "l_hip_roll",       "r_hip_pitch",     "l_hip_pitch",
-      "r_knee",           "l_knee",           "r_ankle_pitch",   "l_ankle_pitch",
-      "r_ankle_roll",     "l_ankle_roll",     "waist"};
+  static const std::vector<std::string> names = {"r_shoulder_pitch",
+                                                 "l_shoulder_pitch",
+                                                 "r_shoulder_roll",
+                                                 "l_shoulder_roll",
+                                                 "r_elbow",
+                                                 "l_elbow",
+                                                 "r_hip_yaw",
+                                                 "l_hip_yaw",
+                                                 "r_hip_roll",
+                                                 "l_hip_roll",
+                                                 "r_hip_pitch",
+                                                 "l_hip_pitch",
+                                                 "r_knee",
+                                                 "l_knee",
+                                                 "r_ankle_pitch",
+                                                 "l_ankle_pitch",
+                                                 "r_ankle_roll",
+                                                 "l_ankle_roll",
+                                                 "waist"};
   return names;
 }
 

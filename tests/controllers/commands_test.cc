@@ -1,13 +1,13 @@
 // evo-worker genome / controller / export-keyframes, run as users and scripts run them.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 #include "common/json_io.h"
@@ -79,8 +79,11 @@ TEST(GenomeCommand, JsonLayoutOfTheThesisSetups) {
   struct Case {
     const char* setup;
     double size;
-  } cases[] = {{"a1-sine-n1.pbtxt", 31}, {"a1-sine-n2.pbtxt", 51}, {"a1-sine-n3.pbtxt", 71},
-               {"a3-neural.pbtxt", 61},  {"a3-neural-symmetric.pbtxt", 34}};
+  } cases[] = {{"a1-sine-n1.pbtxt", 31},
+               {"a1-sine-n2.pbtxt", 51},
+               {"a1-sine-n3.pbtxt", 71},
+               {"a3-neural.pbtxt", 61},
+               {"a3-neural-symmetric.pbtxt", 34}};
   for (const Case& c : cases) {
     Output o = RunWorker("genome --setup " + kSetups + c.setup + " --json");
     ASSERT_EQ(o.exit_code, 0) << c.setup << ": " << o.err;
@@ -133,7 +136,7 @@ std::string So2Genome() {
 TEST(ControllerCommand, So2PeriodAndHarmonicSynchronizationFromTheCsv) {
   const std::string genome = So2Genome();
   Output alone = RunWorker("controller --setup " + kSetups + "a3-neural.pbtxt --genome " + genome +
-                     " --seconds 30 --csv");
+                           " --seconds 30 --csv");
   ASSERT_EQ(alone.exit_code, 0) << alone.err;
   Csv csv = ParseCsv(alone.out);
   ASSERT_EQ(csv.header.size(), 20u);
@@ -145,10 +148,11 @@ TEST(ControllerCommand, So2PeriodAndHarmonicSynchronizationFromTheCsv) {
   const int knee = csv.Column("r_knee");
   EXPECT_NEAR(PeriodsPer100(csv, knee, 100, 601), 8.0, 0.25);
 
-  Output coupled = RunWorker("controller --setup " + kSetups + "a3-neural.pbtxt --genome " + genome +
-                       " --seconds 30 --csv --set controller.neural.coupling=HARMONIC"
-                       " --set controller.neural.coupling_weight=0.2"
-                       " --set controller.neural.coupling_periods_per_update=0.05");
+  Output coupled =
+      RunWorker("controller --setup " + kSetups + "a3-neural.pbtxt --genome " + genome +
+                " --seconds 30 --csv --set controller.neural.coupling=HARMONIC"
+                " --set controller.neural.coupling_weight=0.2"
+                " --set controller.neural.coupling_periods_per_update=0.05");
   ASSERT_EQ(coupled.exit_code, 0) << coupled.err;
   EXPECT_NEAR(PeriodsPer100(ParseCsv(coupled.out), knee, 200, 601), 5.0, 0.05);
 }
@@ -162,15 +166,18 @@ TEST(ControllerCommand, ContinuousControllersPrintEveryPhysicsStep) {
 }
 
 TEST(ControllerCommand, BadInputExitsTwo) {
-  Output missing = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome /no/such.genome --seconds 1");
+  Output missing = RunWorker("controller --setup " + kSetups +
+                             "a1-sine-n2.pbtxt --genome /no/such.genome --seconds 1");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("/no/such.genome"), std::string::npos) << missing.err;
   const std::string short_genome = WriteFile("short.genome", "0 1 2\n");
-  Output wrong = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome " + short_genome +
-                     " --seconds 1");
+  Output wrong = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome " +
+                           short_genome + " --seconds 1");
   EXPECT_EQ(wrong.exit_code, 2);
-  EXPECT_NE(wrong.err.find("expected 51 genes for controller 'sine', got 3"), std::string::npos) << wrong.err;
-  Output bad_type = RunWorker("genome --setup " + kSetups + "a1-sine-n2.pbtxt --set controller.type=tcp");
+  EXPECT_NE(wrong.err.find("expected 51 genes for controller 'sine', got 3"), std::string::npos)
+      << wrong.err;
+  Output bad_type =
+      RunWorker("genome --setup " + kSetups + "a1-sine-n2.pbtxt --set controller.type=tcp");
   EXPECT_EQ(bad_type.exit_code, 2);
   EXPECT_NE(bad_type.err.find("neural_oscillator"), std::string::npos) << bad_type.err;
 }
@@ -193,16 +200,16 @@ std::string SineGenome() {
 void ExpectExportPlaysBack(bool period) {
   const std::string genome = SineGenome();
   const std::string out = testing_support::ScratchPath(period ? "loop.kf" : "walk.kf");
-  Output e = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --genome " + genome +
-                 " --hz 10 --seconds 4 --out " + out + (period ? " --period" : ""));
+  Output e = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --genome " +
+                       genome + " --hz 10 --seconds 4 --out " + out + (period ? " --period" : ""));
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const std::string setup = WriteFile(period ? "loop.pbtxt" : "walk.pbtxt",
                                       "controller { type: \"keyframe\" keyframe { file: \"" + out +
                                           "\" } }\nsimulation { step_seconds: 0.02 }\n");
   Output played = RunWorker("controller --setup " + setup + " --seconds 4 --csv");
   ASSERT_EQ(played.exit_code, 0) << played.err;
-  Output original = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome " + genome +
-                        " --seconds 4 --csv");
+  Output original = RunWorker("controller --setup " + kSetups + "a1-sine-n2.pbtxt --genome " +
+                              genome + " --seconds 4 --csv");
   ASSERT_EQ(original.exit_code, 0) << original.err;
   Csv a = ParseCsv(original.out), b = ParseCsv(played.out);
   ASSERT_EQ(a.rows.size(), b.rows.size());
@@ -239,17 +246,18 @@ TEST(ExportKeyframesCommand, OnePeriodLoopPlaysBack) { ExpectExportPlaysBack(tru
 TEST(ExportKeyframesCommand, WritesMtn) {
   const std::string out = testing_support::ScratchPath("walk.mtn");
   Output e = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --genome " +
-                 SineGenome() + " --hz 10 --period --format mtn --out " + out);
+                       SineGenome() + " --hz 10 --period --format mtn --out " + out);
   ASSERT_EQ(e.exit_code, 0) << e.err;
   std::ifstream in(out);
   std::string first;
   std::getline(in, first);
   EXPECT_EQ(first, "type=motion");
-  Output bad = RunWorker("export-keyframes --setup " + kSetups + "a1-sine-n2.pbtxt --format xml --out " + out);
+  Output bad = RunWorker("export-keyframes --setup " + kSetups +
+                         "a1-sine-n2.pbtxt --format xml --out " + out);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--format"), std::string::npos);
   Output inv = RunWorker("export-keyframes --setup " + kSetups +
-                   "a1-sine-n2.pbtxt --format mtn --invert r_tail --out " + out);
+                         "a1-sine-n2.pbtxt --format mtn --invert r_tail --out " + out);
   EXPECT_EQ(inv.exit_code, 2);
   EXPECT_NE(inv.err.find("r_tail"), std::string::npos);
 }
@@ -257,12 +265,14 @@ TEST(ExportKeyframesCommand, WritesMtn) {
 // A steered gait played open loop is another gait, so it is refused by name, not exported.
 TEST(ExportKeyframesCommand, RefusesASteeredGait) {
   const std::string out = testing_support::ScratchPath("steer.kf");
-  Output e = RunWorker("export-keyframes --setup " + kSetups + "steer-sine-n2.pbtxt --genome " +
-                       std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2-steer.genome" +
-                       " --hz 10 --period --out " + out);
+  Output e =
+      RunWorker("export-keyframes --setup " + kSetups + "steer-sine-n2.pbtxt --genome " +
+                std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2-steer.genome" +
+                " --hz 10 --period --out " + out);
   EXPECT_EQ(e.exit_code, 2);
   EXPECT_NE(e.err.find("steer-sine-n2.pbtxt: controller.sine.steer: a steered gait"),
-            std::string::npos) << e.err;
+            std::string::npos)
+      << e.err;
   EXPECT_FALSE(std::ifstream(out).good());
 }
 

@@ -6,9 +6,9 @@
 
 #include "common/setup_loader.h"
 #include "tests/controllers/bioloid_servos.h"
+#include "tests/controllers/test_setups.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/servo_groups.h"
-#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {

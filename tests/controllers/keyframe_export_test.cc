@@ -9,11 +9,11 @@
 
 #include "common/setup_loader.h"
 #include "tests/controllers/bioloid_servos.h"
+#include "tests/controllers/test_setups.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/keyframe_controller.h"
 #include "worker/controllers/keyframe_export.h"
 #include "worker/controllers/sine_controller.h"
-#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {
@@ -137,8 +137,8 @@ TEST(KeyframeExport, EstimatesTheNeuralOscillatorsPeriod) {
 
   // A motionless controller has no period: a clear error, not a division by zero.
   std::vector<double> still(61, 0.0);
-  auto none = EstimatePeriod([&] { return CreateController(s, BioloidServos(), still); }, 19, 10,
-                             0.05);
+  auto none =
+      EstimatePeriod([&] { return CreateController(s, BioloidServos(), still); }, 19, 10, 0.05);
   ASSERT_FALSE(none.ok());
 }
 

@@ -7,9 +7,9 @@
 
 #include "common/setup_loader.h"
 #include "tests/controllers/bioloid_servos.h"
+#include "tests/scratch_dir.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/keyframes.h"
-#include "tests/scratch_dir.h"
 
 namespace simloid {
 namespace {
@@ -47,22 +47,24 @@ TEST(Keyframes, ParsesAndPlaysLeadInThenLoop) {
   ASSERT_TRUE(player.ok()) << player.error().message;
   EXPECT_DOUBLE_EQ(player->lead_in_seconds(), 1.5);
   EXPECT_DOUBLE_EQ(player->cycle_seconds(), 1.0);
-  const int rh = ServoIndex("r_hip_pitch"), lh = ServoIndex("l_hip_pitch"), rk = ServoIndex("r_knee");
+  const int rh = ServoIndex("r_hip_pitch"), lh = ServoIndex("l_hip_pitch"),
+            rk = ServoIndex("r_knee");
   EXPECT_EQ(Play(*player, 0)[rh], 0.0);
-  EXPECT_NEAR(Play(*player, 0.5)[rh], Deg(5), 1e-12);   // halfway stand -> crouch
+  EXPECT_NEAR(Play(*player, 0.5)[rh], Deg(5), 1e-12);  // halfway stand -> crouch
   EXPECT_NEAR(Play(*player, 1.0)[rk], Deg(-20), 1e-12);
   EXPECT_NEAR(Play(*player, 1.25)[lh], Deg(-5), 1e-12);  // halfway crouch -> left
   EXPECT_NEAR(Play(*player, 1.5)[rh], Deg(20), 1e-12);
   EXPECT_NEAR(Play(*player, 1.75)[rh], 0.0, 1e-12);
   EXPECT_NEAR(Play(*player, 2.0)[rh], Deg(-20), 1e-12);
-  EXPECT_NEAR(Play(*player, 2.5)[rh], Deg(20), 1e-12);   // back at "left": the loop
+  EXPECT_NEAR(Play(*player, 2.5)[rh], Deg(20), 1e-12);  // back at "left": the loop
   EXPECT_NEAR(Play(*player, 100.25)[rh], Play(*player, 1.75)[rh], 1e-9);
   // Servos the motion does not name hold zero.
   EXPECT_EQ(Play(*player, 1.7)[ServoIndex("waist")], 0.0);
 }
 
 TEST(Keyframes, HoldsTheLastKeyframeWithoutALoop) {
-  auto motion = ParseKeyframes("servos waist\nkeyframe a 0\nkeyframe b 0.5\ntransition a b 2\n", "x");
+  auto motion =
+      ParseKeyframes("servos waist\nkeyframe a 0\nkeyframe b 0.5\ntransition a b 2\n", "x");
   ASSERT_TRUE(motion.ok()) << motion.error().message;
   auto player = KeyframePlayer::Create(*motion, BioloidServos());
   ASSERT_TRUE(player.ok());
@@ -116,8 +118,8 @@ TEST(Keyframes, ErrorsNameFileAndLine) {
       {"servos a\nkeyframe k 1\n\ntransition k q 1\n", "bad.kf:4:", "unknown keyframe 'q'"},
       {"servos a\nkeyframe k 1\ntransition k k 0\n", "bad.kf:3:", "expected seconds > 0"},
       {"servos a\nkeyframe k 1\ntransition k k -1\n", "bad.kf:3:", "expected seconds > 0"},
-      {"servos a\nkeyframe k 1\nkeyframe j 1\ntransition k j 1\ntransition k k 1\n", "bad.kf:5:",
-       "already has an outgoing transition (line 4)"},
+      {"servos a\nkeyframe k 1\nkeyframe j 1\ntransition k j 1\ntransition k k 1\n",
+       "bad.kf:5:", "already has an outgoing transition (line 4)"},
       {"servos a\nkeyframe k 1\nstart nowhere\n", "bad.kf:3:", "unknown keyframe 'nowhere'"},
       {"servos a a\n", "bad.kf:1:", "listed twice"},
       {"units grad\n", "bad.kf:1:", "unknown units 'grad'"},

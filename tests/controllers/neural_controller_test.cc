@@ -29,8 +29,13 @@ Setup NeuralSetup(bool symmetric) {
 // SO(2) weights alpha * [[cos phi, sin phi], [-sin phi, cos phi]] and one probe output that
 // reads tanh(a1) directly.
 std::vector<double> So2Probe(double alpha, double phi) {
-  return {alpha * std::cos(phi), alpha * std::sin(phi), -alpha * std::sin(phi),
-          alpha * std::cos(phi), 1.0, 0.0, 0.0};
+  return {alpha * std::cos(phi),
+          alpha * std::sin(phi),
+          -alpha * std::sin(phi),
+          alpha * std::cos(phi),
+          1.0,
+          0.0,
+          0.0};
 }
 
 // tanh(a1) after each of `updates` net updates (index 0 = the initial state).
@@ -128,7 +133,7 @@ TEST(NeuralController, FootContactSendsOneImpulsePerTouchDown) {
     (*c)->Compute(in, out);
   };
   const bool contacts[8][2] = {{true, false}, {false, false}, {true, false}, {true, false},
-                               {true, true},   {false, false}, {false, true}, {false, true}};
+                               {true, true},  {false, false}, {false, true}, {false, true}};
   // Rising edges of either foot; feet down at the first call do not count.
   const double impulses[8] = {0, 0, 1, 0, 1, 0, 1, 0};
   for (int k = 0; k < 8; ++k) {
@@ -151,8 +156,9 @@ TEST(NeuralController, SymmetricPairsMirrorAboutTheirOffset) {
   g[0] = 1.1, g[1] = 0.7, g[2] = -0.7, g[3] = 1.1;
   auto c = CreateController(s, BioloidServos(), g);
   ASSERT_TRUE(c.ok()) << c.error().message;
-  const char* joints[9] = {"shoulder_pitch", "shoulder_roll", "elbow", "hip_yaw", "hip_roll",
-                           "hip_pitch", "knee", "ankle_pitch", "ankle_roll"};
+  const char* joints[9] = {"shoulder_pitch", "shoulder_roll", "elbow",
+                           "hip_yaw",        "hip_roll",      "hip_pitch",
+                           "knee",           "ankle_pitch",   "ankle_roll"};
   std::vector<double> t(19);
   for (int k = 0; k < 300; ++k) {
     ControllerInputs in;

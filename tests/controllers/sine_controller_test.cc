@@ -8,9 +8,9 @@
 
 #include "common/setup_loader.h"
 #include "tests/controllers/bioloid_servos.h"
+#include "tests/controllers/test_setups.h"
 #include "worker/controllers/controller_registry.h"
 #include "worker/controllers/sine_controller.h"
-#include "tests/controllers/test_setups.h"
 
 namespace simloid {
 namespace {
@@ -130,8 +130,7 @@ TEST(SineController, SymmetricN1PairsAreHalfPeriodShifted) {
     const double t = k * 0.031;
     auto now = Targets(**c, t), later = Targets(**c, t + period / 2);
     for (const std::string joint : {"shoulder_pitch", "shoulder_roll", "elbow", "hip_yaw",
-                                     "hip_roll", "hip_pitch", "knee", "ankle_pitch",
-                                     "ankle_roll"}) {
+                                    "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"}) {
       EXPECT_NEAR(now[ServoIndex("r_" + joint)], later[ServoIndex("l_" + joint)], 1e-9)
           << joint << " t=" << t;
     }
@@ -186,8 +185,8 @@ TEST(SineController, HalfPeriodMirrorShiftsEveryHarmonicByHalfAPeriod) {
     for (int k = 0; k < 200; ++k) {
       const double t = k * 0.029;
       auto now = Targets(**c, t), later = Targets(**c, t + period / 2), eq46 = Targets(**e, t);
-      for (const std::string joint : {"shoulder_pitch", "hip_roll", "hip_pitch", "knee",
-                                       "ankle_pitch", "ankle_roll"}) {
+      for (const std::string joint :
+           {"shoulder_pitch", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"}) {
         EXPECT_NEAR(now[ServoIndex("r_" + joint)], later[ServoIndex("l_" + joint)], 1e-9)
             << "N=" << n << " " << joint << " t=" << t;
         EXPECT_EQ(now[ServoIndex("l_" + joint)], eq46[ServoIndex("l_" + joint)]);
@@ -195,7 +194,8 @@ TEST(SineController, HalfPeriodMirrorShiftsEveryHarmonicByHalfAPeriod) {
     }
   }
   // It says how a symmetric pair's right servo moves, so without pairs it is refused.
-  auto bad = LoadSetup({"", {"controller.sine.symmetric=false", "controller.sine.half_period_mirror=true"}});
+  auto bad = LoadSetup(
+      {"", {"controller.sine.symmetric=false", "controller.sine.half_period_mirror=true"}});
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("controller.sine.half_period_mirror: expected false unless"),
             std::string::npos)
@@ -295,7 +295,8 @@ TEST(SineController, SteeringAddsTheHeadingTermMirroredOnTheRight) {
     const auto turned = TargetsAt(**steered, t, e);
     const double tp = t * tp_per_s;
     EXPECT_NEAR(turned[left] - level[left], e * (c + a * std::sin(tp) + b * std::cos(tp)), 1e-12);
-    EXPECT_NEAR(turned[right] - level[right], e * (-c + a * std::sin(tp) + b * std::cos(tp)), 1e-12);
+    EXPECT_NEAR(turned[right] - level[right], e * (-c + a * std::sin(tp) + b * std::cos(tp)),
+                1e-12);
     for (size_t i = 0; i < level.size(); ++i) {
       if (static_cast<int>(i) != left && static_cast<int>(i) != right) {
         EXPECT_EQ(turned[i], level[i]) << i;

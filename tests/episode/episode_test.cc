@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <numbers>
-#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -70,7 +70,8 @@ TEST(EpisodeTest, SameInputsGiveBitIdenticalTraceAndFitness) {
 
 TEST(EpisodeTest, QuickStepIsDeterministicAfterOtherEpisodes) {
   // QuickStep draws from ODE's global RNG: an episode in between must not change the result.
-  simloid::Setup setup = Load("a1-sine-n1.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP"});
+  simloid::Setup setup =
+      Load("a1-sine-n1.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP"});
   auto genome = BusyGenome(setup);
   auto a = RunEpisode(setup, genome, 5);
   auto other = RunEpisode(setup, genome, 6);
@@ -127,7 +128,8 @@ TEST(EpisodeTest, TwoProcessesAgreeBitForBit) {
 // The README's gait command: the shipped Sine N2 genome walks at least 1 m in 10 s without
 // falling or leaving the line, and the walk is the same bits here as in another process.
 TEST(EpisodeTest, ShippedGaitWalksOneMetreInTenSeconds) {
-  const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
+  const std::string genome_path =
+      std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
   Json r = EvalInOtherProcess(std::string("--setup ") + SIMLOID_SOURCE_DIR +
                               "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=10"
                               " --genome " +
@@ -157,9 +159,9 @@ TEST(EpisodeTest, StandingPoseScoresTheWholeEpisode) {
 TEST(EpisodeTest, DeepSquatCountsAsFall) {
   // Knees bent far with no init phase: the hip sinks more than task.fall_drop_m (0.10 m)
   // below where the controller phase began. (With an init phase the squat would be the start.)
-  simloid::Setup setup = Load("stand.pbtxt", {"controller.pose.angles_rad.l_knee=1.8",
-                                              "controller.pose.angles_rad.r_knee=1.8",
-                                              "task.init_seconds=0"});
+  simloid::Setup setup =
+      Load("stand.pbtxt", {"controller.pose.angles_rad.l_knee=1.8",
+                           "controller.pose.angles_rad.r_knee=1.8", "task.init_seconds=0"});
   auto r = RunEpisode(setup, {}, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->aborted);
@@ -170,12 +172,12 @@ TEST(EpisodeTest, DeepSquatCountsAsFall) {
 // Both hips rolled the same way from the first step: the hip shifts sideways by more than the
 // 2 cm this setup allows, without falling.
 simloid::Setup LeanSideways(const std::string& task) {
-  return Load("stand.pbtxt", {"task.type=" + task, "task.max_deviation_m=0.02",
-                              "controller.pose.angles_rad.l_hip_roll=0.2",
-                              "controller.pose.angles_rad.r_hip_roll=-0.2",
-                              "controller.pose.angles_rad.l_ankle_roll=-0.2",
-                              "controller.pose.angles_rad.r_ankle_roll=0.2",
-                              "task.init_seconds=0", "task.fall_drop_m=1"});
+  return Load(
+      "stand.pbtxt",
+      {"task.type=" + task, "task.max_deviation_m=0.02",
+       "controller.pose.angles_rad.l_hip_roll=0.2", "controller.pose.angles_rad.r_hip_roll=-0.2",
+       "controller.pose.angles_rad.l_ankle_roll=-0.2",
+       "controller.pose.angles_rad.r_ankle_roll=0.2", "task.init_seconds=0", "task.fall_drop_m=1"});
 }
 
 TEST(EpisodeTest, LeaningOffTheWalkingLineAborts) {
@@ -202,7 +204,8 @@ TEST(EpisodeTest, LeavingTheCircleAborts) {
 // the first 0.1 s of stand, at either step size, and the soles sink less than 1 mm.
 TEST(EpisodeTest, StartsRestingWithoutAKick) {
   for (const char* step : {"simulation.step_seconds=0.01", "simulation.step_seconds=0.02"}) {
-    simloid::Setup setup = Load("stand.pbtxt", {step, "task.episode_seconds=1", "servo.model=AX12"});
+    simloid::Setup setup =
+        Load("stand.pbtxt", {step, "task.episode_seconds=1", "servo.model=AX12"});
     std::ostringstream trace;
     auto r = RunEpisode(setup, {}, 1, {&trace});
     ASSERT_TRUE(r.ok()) << r.error().message;
@@ -264,7 +267,8 @@ TEST(EpisodeTest, LimpRobotFallsInStand) {
 TEST(EpisodeTest, IdealServoReplaysOldResults) {
   simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "servo.model=IDEAL",
                                                    "task.score_after_init=true"});
-  const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome";
+  const std::string genome_path =
+      std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome";
   auto genome = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine", genome_path);
   ASSERT_TRUE(genome.ok()) << genome.error().message;
   auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
@@ -293,8 +297,10 @@ TEST(EpisodeTest, AbortedEpisodesWeightedByTheTimeTheyLasted) {
   ASSERT_GT(plain.fitness, 0);
   EXPECT_EQ(weighted.task_fitness, plain.task_fitness);
   EXPECT_EQ(weighted.steps, plain.steps);
-  const double planned_steps = std::round(1.0 / 0.02) + std::round(10.0 / 0.02);  // a1-sine-n2: init 1 s, 0.02 s steps
-  EXPECT_DOUBLE_EQ(weighted.fitness, plain.fitness * static_cast<double>(plain.steps) / planned_steps);
+  const double planned_steps =
+      std::round(1.0 / 0.02) + std::round(10.0 / 0.02);  // a1-sine-n2: init 1 s, 0.02 s steps
+  EXPECT_DOUBLE_EQ(weighted.fitness,
+                   plain.fitness * static_cast<double>(plain.steps) / planned_steps);
   EXPECT_LT(weighted.fitness, plain.fitness);
 
   // Under the ideal servo the 2006 gait walks the whole 2 s: the same bits with the flag.
@@ -329,19 +335,28 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
       {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},
       {"cma-turn-sine.pbtxt", "turn-sine.genome", 1899.9153999001583},
-      {"a1-sine-n2.pbtxt", "forward-sine-n2-suite.genome", 1.4899243721906827,
+      {"a1-sine-n2.pbtxt",
+       "forward-sine-n2-suite.genome",
+       1.4899243721906827,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
-      {"a1-sine-n2.pbtxt", "forward-sine-n2-suite-k12.genome", 1.4373107675121397,
+      {"a1-sine-n2.pbtxt",
+       "forward-sine-n2-suite-k12.genome",
+       1.4373107675121397,
        {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
       {"steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome", 2.2415923775695488},
-      {"steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", 4.7873336813309209,
+      {"steer-sine-n2.pbtxt",
+       "forward-sine-n2-steer-25s.genome",
+       4.7873336813309209,
        {"task.episode_seconds=25"}},
-      {"a3-neural-symmetric.pbtxt", "forward-neural.genome", 0.60735830260586765,
+      {"a3-neural-symmetric.pbtxt",
+       "forward-neural.genome",
+       0.60735830260586765,
        {"task.episode_seconds=10"}},
   };
   for (const Shipped& g : shipped) {
     simloid::Setup setup = Load(g.setup, g.overrides);
-    auto genome = ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
+    auto genome =
+        ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
     ASSERT_TRUE(genome.ok()) << genome.error().message;
     auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
     ASSERT_TRUE(r.ok()) << r.error().message;
@@ -435,7 +450,8 @@ TEST(Randomization, SineStartPhaseIsDrawnPerEpisodeWithoutMovingOtherDraws) {
 struct HeadingTrace {
   std::vector<double> heading, yaw;
 };
-HeadingTrace TraceHeading(const simloid::Setup& setup, std::span<const double> genome, uint64_t seed) {
+HeadingTrace TraceHeading(const simloid::Setup& setup, std::span<const double> genome,
+                          uint64_t seed) {
   HeadingTrace out;
   auto runner = EpisodeRunner::Create(setup, genome, seed);
   EXPECT_TRUE(runner.ok()) << (runner.ok() ? "" : runner.error().message);
@@ -457,7 +473,8 @@ HeadingTrace TraceHeading(const simloid::Setup& setup, std::span<const double> g
 // exactly as the open-loop gait does, so the gyro's bias and noise move no physics bit.
 TEST(Gyro, HeadingIsThePelvisTurnSinceTheStartPlusTheDrawnBias) {
   simloid::Setup open_loop = Load("cma-turn-sine.pbtxt", {"task.episode_seconds=3"});
-  auto open_genome = ReadGenomeForSetup(open_loop, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/turn-sine.genome");
+  auto open_genome = ReadGenomeForSetup(
+      open_loop, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/turn-sine.genome");
   ASSERT_TRUE(open_genome.ok()) << open_genome.error().message;
   simloid::Setup fixed = open_loop;
   fixed.mutable_controller()->mutable_sine()->add_steer("l_hip_yaw");
@@ -487,7 +504,8 @@ TEST(Gyro, HeadingIsThePelvisTurnSinceTheStartPlusTheDrawnBias) {
   ASSERT_EQ(drift.heading.size(), exact.heading.size());
   EXPECT_EQ(drift.yaw, exact.yaw);  // the physics did not notice
   for (size_t i = 0; i < drift.heading.size(); ++i)
-    EXPECT_NEAR(drift.heading[i] - exact.heading[i], 0.01 * 0.02 * static_cast<double>(i + 1), 1e-12);
+    EXPECT_NEAR(drift.heading[i] - exact.heading[i], 0.01 * 0.02 * static_cast<double>(i + 1),
+                1e-12);
 
   simloid::Setup noisy = fixed;
   noisy.mutable_randomization()->mutable_gyro_noise_rad_s()->set_min(0.005);
@@ -525,7 +543,8 @@ TEST(Gyro, BiasAndNoiseAreDrawnPerEpisodeFromStreamsOfTheirOwn) {
 
 // The error LoadSetup gives for a deploy setup with these overrides ("" when it loads).
 std::string LoadError(const std::string& setup, std::vector<std::string> overrides) {
-  auto s = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + setup, std::move(overrides)});
+  auto s = LoadSetup(
+      {std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + setup, std::move(overrides)});
   return s.ok() ? "" : s.error().message;
 }
 
@@ -537,10 +556,11 @@ TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
                                           "randomization.sine_start_phase.max=0.1"};
   std::string e = LoadError("a3-neural.pbtxt", range);
   EXPECT_NE(e.find("randomization.sine_start_phase: expected controller.type \"sine\""),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   EXPECT_EQ(LoadError("a1-sine-n2.pbtxt", range), "");
-  e = LoadError("a1-sine-n2.pbtxt", {"randomization.sine_start_phase.min=0",
-                                     "randomization.sine_start_phase.max=1.5"});
+  e = LoadError("a1-sine-n2.pbtxt",
+                {"randomization.sine_start_phase.min=0", "randomization.sine_start_phase.max=1.5"});
   EXPECT_NE(e.find("within [-1, 1] cycles"), std::string::npos) << e;
   e = LoadError("a1-sine-n2.pbtxt", {"randomization.gyro_noise_rad_s.min=-0.1",
                                      "randomization.gyro_noise_rad_s.max=0.1"});
@@ -556,16 +576,18 @@ TEST(Randomization, SineStartPhaseNeedsTheSineControllerAndARangeWithinACycle) {
   e = LoadError("a3-neural.pbtxt", {"randomization_suite=" + suite});
   EXPECT_NE(e.find("ranges from randomization_suite " + suite +
                    ": randomization.sine_start_phase: expected controller.type"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
 }
 
 // Common random numbers: with evaluation.episodes K, every individual of a generation meets
 // the same K worlds, and another generation (randomize_episodes) meets others.
 TEST(RobustFitness, IndividualsOfAGenerationMeetTheSameWorlds) {
-  simloid::Setup setup = Randomized({"evaluation.episodes=3", "evaluation.aggregate=MIN",
-                                     "evolution.randomize_episodes=true"});
+  simloid::Setup setup = Randomized(
+      {"evaluation.episodes=3", "evaluation.aggregate=MIN", "evolution.randomize_episodes=true"});
   auto genome = BusyGenome(setup);
-  const uint64_t gen4 = EpisodeSeed(setup.seed(), true, 4), gen5 = EpisodeSeed(setup.seed(), true, 5);
+  const uint64_t gen4 = EpisodeSeed(setup.seed(), true, 4),
+                 gen5 = EpisodeSeed(setup.seed(), true, 5);
   auto a = EvaluateGenome(setup, genome, gen4);
   auto b = EvaluateGenome(setup, genome, gen4);
   auto c = EvaluateGenome(setup, genome, gen5);
@@ -635,8 +657,9 @@ TEST(Robustness, JsonReportsQuantilesAndAborts) {
   EXPECT_EQ(r.at("trials").get<double>(), 3);
   EXPECT_LE(r.at("min").get<double>(), r.at("q50").get<double>());
   // A bad suite is bad input.
-  const std::string bad = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
-                          "/deploy/setups/a1-sine-n2.pbtxt --suite /no/such/suite.pbtxt > /dev/null 2>&1";
+  const std::string bad =
+      std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
+      "/deploy/setups/a1-sine-n2.pbtxt --suite /no/such/suite.pbtxt > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
@@ -647,7 +670,8 @@ TEST(Robustness, ReplaysTheChosenTrial) {
   std::remove(path.c_str());
   const std::string base = std::string(EVO_WORKER_PATH) + " robustness --setup " + src +
                            "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=1 --trials 3"
-                           " --suite " + src + "/deploy/suites/standard.pbtxt --genome " + src +
+                           " --suite " +
+                           src + "/deploy/suites/standard.pbtxt --genome " + src +
                            "/deploy/gaits/forward-sine-n2.genome";
   Json r = RunJson(base + " --json --replay " + path + " --replay-trial 1");
   ASSERT_TRUE(r.contains("fitness"));
@@ -669,7 +693,9 @@ TEST(Robustness, ReplaysTheChosenTrial) {
       std::to_string(DeriveSeed(Load("a1-sine-n2.pbtxt").seed(), 0, 1, kSeedPurposeRobustness)));
   EXPECT_GT(doc->at("frames").get<double>(), 0);
   // A trial that is not played is bad input, refused before any simulation.
-  EXPECT_EQ(WEXITSTATUS(std::system((base + " --replay " + path + " --replay-trial 3 > /dev/null 2>&1").c_str())), 2);
+  EXPECT_EQ(WEXITSTATUS(std::system(
+                (base + " --replay " + path + " --replay-trial 3 > /dev/null 2>&1").c_str())),
+            2);
 }
 
 TEST(EpisodeTest, WrongGenomeSizeIsAnError) {

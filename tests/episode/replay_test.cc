@@ -23,14 +23,16 @@ namespace simloid {
 namespace {
 
 Setup Load(const std::string& file, std::vector<std::string> overrides = {}) {
-  auto s = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + file, std::move(overrides)});
+  auto s =
+      LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + file, std::move(overrides)});
   EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
   return s.ok() ? *s : Setup();
 }
 
 std::vector<double> ShippedGait(const Setup& setup) {
-  auto g = ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine",
-                               std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome");
+  auto g =
+      ReadGenomeForLayout(*GenomeLayoutForSetup(setup), "sine",
+                          std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome");
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
   return g.ok() ? *g : std::vector<double>{};
 }
@@ -54,10 +56,12 @@ TEST(ReplayTest, RecordingKeepsTheFitnessBitsAndFitsTwoMegabytes) {
   {
     // The earlier IDEAL gait with its scoring rule: it lasts past the init phase under QuickStep
     // (the shipped AX12 gait falls during it), so the recording spans the controller phase.
-    simloid::Setup quick = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "simulation.solver=QUICKSTEP",
-                                                     "servo.model=IDEAL", "task.score_after_init=true"});
-    auto old_gait = ReadGenomeForLayout(*GenomeLayoutForSetup(quick), "sine",
-                                        std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome");
+    simloid::Setup quick =
+        Load("a1-sine-n2.pbtxt", {"task.episode_seconds=10", "simulation.solver=QUICKSTEP",
+                                  "servo.model=IDEAL", "task.score_after_init=true"});
+    auto old_gait = ReadGenomeForLayout(
+        *GenomeLayoutForSetup(quick), "sine",
+        std::string(SIMLOID_SOURCE_DIR) + "/tests/episode/data/old-forward-sine-n2.genome");
     ASSERT_TRUE(old_gait.ok()) << old_gait.error().message;
     ReplayRecorder replay;
     EpisodeOptions options;
@@ -112,7 +116,7 @@ TEST(ReplayTest, RecordingKeepsTheFitnessBitsAndFitsTwoMegabytes) {
 TEST(ReplayTest, FiftyFramesPerSecondWhateverTheStep) {
   for (const char* step : {"0.005", "0.015"}) {
     simloid::Setup setup = Load("stand.pbtxt", {"task.episode_seconds=1", "task.init_seconds=0.5",
-                                       std::string("simulation.step_seconds=") + step});
+                                                std::string("simulation.step_seconds=") + step});
     ReplayRecorder replay;
     EpisodeOptions options;
     options.replay = &replay;
@@ -146,9 +150,10 @@ int RunCommand(const std::string& cmd, std::string* out) {
 
 TEST(ReplayTest, EvalWritesTheReplayWithTheSameFitness) {
   const std::string file = testing_support::ScratchPath("walk.replay.json");
-  const std::string base = std::string(EVO_WORKER_PATH) + " eval --json --setup " +
-                           SIMLOID_SOURCE_DIR + "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=3 --genome " +
-                           SIMLOID_SOURCE_DIR + "/deploy/gaits/forward-sine-n2.genome";
+  const std::string base =
+      std::string(EVO_WORKER_PATH) + " eval --json --setup " + SIMLOID_SOURCE_DIR +
+      "/deploy/setups/a1-sine-n2.pbtxt --set task.episode_seconds=3 --genome " +
+      SIMLOID_SOURCE_DIR + "/deploy/gaits/forward-sine-n2.genome";
   std::string with, without;
   ASSERT_EQ(RunCommand(base + " --replay " + file, &with), 0) << with;
   ASSERT_EQ(RunCommand(base, &without), 0) << without;

@@ -50,8 +50,15 @@ class CurveAuthIT : public ::testing::Test {
 
   std::unique_ptr<Process> StartMaster(std::vector<std::string> extra) {
     const std::string endpoint_file = (dir_ / "endpoint").string();
-    std::vector<std::string> argv = {kMaster, "--db", db_, "--setup", setup_, "--bind",
-                                     "tcp://127.0.0.1:0", "--endpoint-file", endpoint_file,
+    std::vector<std::string> argv = {kMaster,
+                                     "--db",
+                                     db_,
+                                     "--setup",
+                                     setup_,
+                                     "--bind",
+                                     "tcp://127.0.0.1:0",
+                                     "--endpoint-file",
+                                     endpoint_file,
                                      "--exit-when-done"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     auto p = std::make_unique<Process>(argv, (dir_ / "master").string());
@@ -121,8 +128,8 @@ TEST_F(CurveAuthIT, OnlyAdmittedKeysAreServedAndOnlyOperatorsControl) {
   const Output denied = Ctl(as_worker, {"pause", "curve-it"}, "worker_pause");
   EXPECT_EQ(denied.code, 2);
   EXPECT_NE(denied.err.find("permission denied"), std::string::npos) << denied.err;
-  const Output denied_set = Ctl(as_worker, {"set", "curve-it", "evolution.gene_mutation_sigma=0.2"},
-                                "worker_set");
+  const Output denied_set =
+      Ctl(as_worker, {"set", "curve-it", "evolution.gene_mutation_sigma=0.2"}, "worker_set");
   EXPECT_EQ(denied_set.code, 2);
 
   // An operator controls.
@@ -140,14 +147,14 @@ TEST_F(CurveAuthIT, OnlyAdmittedKeysAreServedAndOnlyOperatorsControl) {
 
   // A keyed worker finishes the run; the stranger's worker gets nothing.
   auto intruder = std::make_unique<Process>(
-      std::vector<std::string>{kWorker, "--master", endpoint_, "--jobs", "1", "--name",
-                               "intruder", "--server-key", keys_ + "/server.key", "--key",
+      std::vector<std::string>{kWorker, "--master", endpoint_, "--jobs", "1", "--name", "intruder",
+                               "--server-key", keys_ + "/server.key", "--key",
                                stranger + "/worker.key_secret"},
       (dir_ / "intruder").string());
-  auto worker = std::make_unique<Process>(
-      std::vector<std::string>{kWorker, "--master", endpoint_, "--jobs", "1", "--name", "w",
-                               "--keys", keys_},
-      (dir_ / "worker").string());
+  auto worker =
+      std::make_unique<Process>(std::vector<std::string>{kWorker, "--master", endpoint_, "--jobs",
+                                                         "1", "--name", "w", "--keys", keys_},
+                                (dir_ / "worker").string());
   const auto code = master->Wait(60s);
   ASSERT_TRUE(code.has_value()) << master->Stderr();
   EXPECT_EQ(*code, 0) << master->Stderr();
@@ -165,16 +172,16 @@ TEST_F(CurveAuthIT, OnlyAdmittedKeysAreServedAndOnlyOperatorsControl) {
 }
 
 TEST_F(CurveAuthIT, WithoutKeysOnlyLoopbackUnlessInsecure) {
-  const Output refused = Run({kMaster, "--db", db_, "--setup", setup_, "--bind", "tcp://0.0.0.0:0"},
-                             "refused");
+  const Output refused =
+      Run({kMaster, "--db", db_, "--setup", setup_, "--bind", "tcp://0.0.0.0:0"}, "refused");
   EXPECT_EQ(refused.code, 2);
   EXPECT_NE(refused.err.find("without keys"), std::string::npos) << refused.err;
   EXPECT_NE(refused.err.find("--insecure"), std::string::npos) << refused.err;
   // With --insecure the check passes and says so; this address (TEST-NET-3, RFC 5737) is on no
   // interface here, so the bind then fails and nothing listens beyond loopback.
-  const Output insecure = Run({kMaster, "--db", db_, "--setup", setup_, "--bind",
-                               "tcp://203.0.113.7:0", "--insecure"},
-                              "insecure");
+  const Output insecure =
+      Run({kMaster, "--db", db_, "--setup", setup_, "--bind", "tcp://203.0.113.7:0", "--insecure"},
+          "insecure");
   EXPECT_EQ(insecure.code, 2);
   EXPECT_NE(insecure.err.find("WITHOUT authentication"), std::string::npos) << insecure.err;
   EXPECT_NE(insecure.err.find("cannot listen"), std::string::npos) << insecure.err;
@@ -189,9 +196,9 @@ TEST_F(CurveAuthIT, BadKeyFilesAreNamed) {
   EXPECT_EQ(pub.code, 2);
   EXPECT_NE(pub.err.find("workers/worker.key: secret-key"), std::string::npos) << pub.err;
   std::ofstream(keys_ + "/server.key_secret") << "curve\n    public-key = \"short\"\n";
-  const Output master = Run({kMaster, "--db", db_, "--setup", setup_, "--bind",
-                             "tcp://127.0.0.1:0", "--keys", keys_},
-                            "master");
+  const Output master =
+      Run({kMaster, "--db", db_, "--setup", setup_, "--bind", "tcp://127.0.0.1:0", "--keys", keys_},
+          "master");
   EXPECT_EQ(master.code, 2);
   EXPECT_NE(master.err.find("server.key_secret: public-key"), std::string::npos) << master.err;
 }

@@ -66,8 +66,8 @@ struct Outcome {
 
 Outcome Collect(const fs::path& dir, const std::string& db) {
   Outcome o;
-  auto best = RunCommand({kCtl, "--db", db, "best", "rastrigin-it", "--json"},
-                         (dir / "ctl_best").string());
+  auto best =
+      RunCommand({kCtl, "--db", db, "best", "rastrigin-it", "--json"}, (dir / "ctl_best").string());
   EXPECT_EQ(best.code, 0) << best.err;
   o.best_json = best.out;
   auto history = RunCommand({kCtl, "--db", db, "history", "rastrigin-it", "--csv"},
@@ -215,14 +215,16 @@ class EvolutionIT : public ::testing::Test {
 
   std::unique_ptr<Process> StartMaster(const std::string& bind, bool with_setup,
                                        const char* setup = kSetup) {
-    std::vector<std::string> argv = {kMaster, "--db", db_, "--bind", bind, "--endpoint-file",
-                                     endpoint_file_, "--exit-when-done"};
+    std::vector<std::string> argv = {
+        kMaster,           "--db", db_, "--bind", bind, "--endpoint-file", endpoint_file_,
+        "--exit-when-done"};
     if (with_setup) {
       argv.push_back("--setup");
       argv.push_back(WriteSetup(dir_, setup));
     }
     fs::remove(endpoint_file_);
-    auto p = std::make_unique<Process>(argv, (dir_ / ("master" + std::to_string(++masters_))).string());
+    auto p =
+        std::make_unique<Process>(argv, (dir_ / ("master" + std::to_string(++masters_))).string());
     endpoint_ = WaitForEndpoint(endpoint_file_, *p);
     EXPECT_FALSE(endpoint_.empty()) << "master did not start: " << p->Stderr();
     return p;
@@ -339,8 +341,8 @@ TEST_F(EvolutionIT, SameCommandAfterACrashResumesTheRunInsteadOfAddingOne) {
 
   std::string changed = kSetup;
   changed.replace(changed.find("seed: 20061"), 11, "seed: 20062");
-  Process refused({kMaster, "--db", db_, "--bind", bind, "--setup",
-                   WriteSetup(dir_, changed), "--exit-when-done"},
+  Process refused({kMaster, "--db", db_, "--bind", bind, "--setup", WriteSetup(dir_, changed),
+                   "--exit-when-done"},
                   (dir_ / "refused").string());
   EXPECT_EQ(refused.Wait(30s), std::optional<int>(2)) << refused.Stderr();
   EXPECT_NE(refused.Stderr().find("run 1 'rastrigin-it'"), std::string::npos) << refused.Stderr();
@@ -429,14 +431,15 @@ struct CmaOutcome {
 
 CmaOutcome CollectCma(const fs::path& dir, const std::string& db) {
   CmaOutcome o;
-  auto best = RunCommand({kCtl, "--db", db, "best", "cma-it", "--json"}, (dir / "cma_best").string());
+  auto best =
+      RunCommand({kCtl, "--db", db, "best", "cma-it", "--json"}, (dir / "cma_best").string());
   EXPECT_EQ(best.code, 0) << best.err;
   // One fixed world per genome: its best is a fair figure, so no luckiest-draw note.
   EXPECT_NE(best.out.find("\"noisy_fitness\": false"), std::string::npos) << best.out;
   EXPECT_EQ(best.err.find("luckiest draw"), std::string::npos) << best.err;
   o.best = best.out;
-  auto history = RunCommand({kCtl, "--db", db, "history", "cma-it", "--csv"},
-                            (dir / "cma_history").string());
+  auto history =
+      RunCommand({kCtl, "--db", db, "history", "cma-it", "--csv"}, (dir / "cma_history").string());
   EXPECT_EQ(history.code, 0) << history.err;
   o.history = history.out;
   auto status = RunCommand({kCtl, "--db", db, "status", "--json"}, (dir / "cma_status").string());
@@ -459,8 +462,8 @@ TEST_F(EvolutionIT, CmaEsMasterKilledMidGenerationResumesBitForBit) {
   fs::path ref_dir = dir_ / "reference";
   fs::create_directories(ref_dir);
   const std::string ref_db = (ref_dir / "ref.db").string();
-  auto r = RunCommand({kMaster, "--db", ref_db, "--setup", WriteSetup(ref_dir, kCmaSetup),
-                       "--bind", "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
+  auto r = RunCommand({kMaster, "--db", ref_db, "--setup", WriteSetup(ref_dir, kCmaSetup), "--bind",
+                       "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
                       (ref_dir / "master").string(), 60s);
   ASSERT_EQ(r.code, 0) << r.err;
   const CmaOutcome ref = CollectCma(ref_dir, ref_db);
@@ -537,8 +540,8 @@ TEST_F(EvolutionIT, WorkersAttachAndDetachDuringARun) {
   // Detach: finishes its episode, says goodbye, exits 0.
   first->Signal(SIGTERM);
   EXPECT_EQ(first->Wait(10s), std::optional<int>(0)) << first->Stderr();
-  auto status = RunCommand({kCtl, "--master", endpoint_, "status", "--json"},
-                           (dir_ / "ctl_status").string());
+  auto status =
+      RunCommand({kCtl, "--master", endpoint_, "status", "--json"}, (dir_ / "ctl_status").string());
   EXPECT_EQ(status.code, 0) << status.err;
   EXPECT_NE(status.out.find("\"workers\""), std::string::npos);
   EXPECT_NE(status.out.find("\"second\""), std::string::npos);
@@ -555,7 +558,7 @@ TEST_F(EvolutionIT, WorkersAttachAndDetachDuringARun) {
 TEST_F(EvolutionIT, HungWorkerDoesNotStallAGeneration) {
   auto master = StartMaster("tcp://127.0.0.1:0", true);
   auto hung = StartWorker("hung", 600000);  // each "episode" takes 10 minutes
-  std::this_thread::sleep_for(300ms);        // it takes the first item
+  std::this_thread::sleep_for(300ms);       // it takes the first item
   auto fast = StartWorker("fast");
   const auto t0 = std::chrono::steady_clock::now();
   auto code = master->Wait(30s);
@@ -580,7 +583,8 @@ TEST_F(EvolutionIT, JobsRunsEpisodeProcessesUnderOneSupervisor) {
   const std::string log = master->Stderr();
   for (const char* name : {"multi/1", "multi/2", "multi/3"})
     EXPECT_NE(log.find(std::string("worker ") + name + " attached"), std::string::npos)
-        << name << " never attached:\n" << log;
+        << name << " never attached:\n"
+        << log;
   worker.Signal(SIGTERM);
   EXPECT_EQ(worker.Wait(10s), std::optional<int>(0)) << worker.Stderr();
 }
@@ -606,8 +610,8 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
     EXPECT_EQ(from_db.code, 0) << from_db.err;
     EXPECT_EQ(from_master.out, from_db.out);
   }
-  auto unknown = RunCommand({kCtl, "--master", endpoint_, "best", "no-such-run"},
-                            (dir_ / "unknown").string());
+  auto unknown =
+      RunCommand({kCtl, "--master", endpoint_, "best", "no-such-run"}, (dir_ / "unknown").string());
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.err.find("no-such-run"), std::string::npos) << unknown.err;
   // --mean and --generation travel to the master; a GA run has no mean, a generation not yet
@@ -617,22 +621,23 @@ TEST_F(EvolutionIT, PauseResumeStopFromCtl) {
   EXPECT_EQ(no_mean.code, 2);
   EXPECT_NE(no_mean.err.find("runs the GA, which keeps no distribution mean"), std::string::npos)
       << no_mean.err;
-  auto not_yet = RunCommand(
-      {kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "999"},
-      (dir_ / "not_yet").string());
+  auto not_yet =
+      RunCommand({kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "999"},
+                 (dir_ / "not_yet").string());
   EXPECT_EQ(not_yet.code, 2);
   EXPECT_NE(not_yet.err.find("no completed generation 999"), std::string::npos) << not_yet.err;
-  auto of_0 = RunCommand({kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "0",
-                          "--json"},
-                         (dir_ / "of_0_master").string());
-  auto of_0_db = RunCommand(
-      {kCtl, "--db", db_, "best", "rastrigin-it", "--generation", "0", "--json"},
-      (dir_ / "of_0_db").string());
+  auto of_0 = RunCommand(
+      {kCtl, "--master", endpoint_, "best", "rastrigin-it", "--generation", "0", "--json"},
+      (dir_ / "of_0_master").string());
+  auto of_0_db =
+      RunCommand({kCtl, "--db", db_, "best", "rastrigin-it", "--generation", "0", "--json"},
+                 (dir_ / "of_0_db").string());
   EXPECT_EQ(of_0.code, 0) << of_0.err;
   EXPECT_EQ(of_0.out, of_0_db.out);
   auto status = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string());
   EXPECT_NE(status.out.find("\"paused\""), std::string::npos) << status.out;
-  auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
+  auto resume =
+      RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
   ASSERT_EQ(resume.code, 0) << resume.err;
   WaitForEvaluations(paused_at + 5);
   EXPECT_GT(Evaluations(), paused_at);
@@ -679,7 +684,8 @@ TEST_F(EvolutionIT, ParametersChangeDuringARunAndSurviveARestart) {
   // A change is confirmed, with the generation it holds from (never silent).
   EXPECT_NE(set.out.find("run 1 'rastrigin-it': from generation "), std::string::npos) << set.out;
   EXPECT_NE(set.out.find(": evolution.max_generations=3 evolution.gene_mutation_sigma=0.1\n"),
-            std::string::npos) << set.out;
+            std::string::npos)
+      << set.out;
   EXPECT_NE(setup_text().find("max_generations: 3\n"), std::string::npos) << setup_text();
   EXPECT_NE(setup_text().find("gene_mutation_sigma: 0.1\n"), std::string::npos);
 
@@ -704,7 +710,8 @@ TEST_F(EvolutionIT, ParametersChangeDuringARunAndSurviveARestart) {
     if (e.kind != "parameter_change") continue;
     ++changes;
     EXPECT_NE(e.detail.find("evolution.max_generations=3 evolution.gene_mutation_sigma=0.1"),
-              std::string::npos) << e.detail;
+              std::string::npos)
+        << e.detail;
   }
   EXPECT_EQ(changes, 1);
 }
@@ -744,15 +751,16 @@ TEST_F(EvolutionIT, GracefulStopThenTwoRunsShareTheWorkers) {
   // evo-ctl status RUN: that run alone, by name or by number; an unknown one is refused with the
   // names there are, so a script never takes another run's figures for its own.
   for (const std::string& which : {std::string("sphere-second"), std::to_string(other->id)}) {
-    auto one = RunCommand({kCtl, "--db", db_, "status", which, "--json"},
-                          (dir_ / "status_one").string());
+    auto one =
+        RunCommand({kCtl, "--db", db_, "status", which, "--json"}, (dir_ / "status_one").string());
     ASSERT_EQ(one.code, 0) << one.err;
     auto doc = ParseJson(one.out);
     ASSERT_TRUE(doc.ok()) << one.out;
     ASSERT_EQ((*doc)["runs"].size(), 1u) << one.out;
     EXPECT_EQ((*doc)["runs"][0]["name"], "sphere-second") << which;
   }
-  auto text = RunCommand({kCtl, "--db", db_, "status", "sphere-second"}, (dir_ / "status_text").string());
+  auto text =
+      RunCommand({kCtl, "--db", db_, "status", "sphere-second"}, (dir_ / "status_text").string());
   EXPECT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("sphere-second"), std::string::npos) << text.out;
   EXPECT_EQ(text.out.find("rastrigin-it"), std::string::npos) << text.out;
@@ -781,14 +789,18 @@ TEST_F(EvolutionIT, IncrementalEvolutionStartsFromAnotherRunsBest) {
     auto store = store::Store::Open(db_, store::Store::Mode::kReadOnly);
     first_best = (*(*store)->Best((*store)->FindRun("rastrigin-it")->id))->fitness;
   }
-  for (const std::string& init : std::vector<std::string>{"type: RUN_BEST run: \"rastrigin-it\"",
-                                 "type: GENOME_FILE genome_file: \"" + genome_file + "\""}) {
+  for (const std::string& init :
+       std::vector<std::string>{"type: RUN_BEST run: \"rastrigin-it\"",
+                                "type: GENOME_FILE genome_file: \"" + genome_file + "\""}) {
     const std::string name = init.find("RUN_BEST") != std::string::npos ? "from-run" : "from-file";
-    const std::string setup = "name: \"" + name + "\"\nseed: 3\n"
+    const std::string setup =
+        "name: \"" + name +
+        "\"\nseed: 3\n"
         "controller { type: \"sine\" sine { harmonics: 2 symmetric: true } }\n"
         "task { type: \"rastrigin\" }\n"
         "evolution { population: 8 selection: 3 max_generations: 2 padding: COPY\n"
-        "  init { " + init + " from_harmonics: 1 sigma: 0.000001 } }\n";
+        "  init { " +
+        init + " from_harmonics: 1 sigma: 0.000001 } }\n";
     auto run = RunCommand({kMaster, "--db", db_, "--setup", WriteSetup(dir_, setup), "--bind",
                            "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
                           (dir_ / ("master_" + name)).string(), 60s);
@@ -822,7 +834,8 @@ std::string Snapshot(const std::string& db) {
     auto inds = (*store)->Individuals(r.id, r.generation);
     if (!inds.ok()) return inds.error().message;
     for (const auto& i : *inds)
-      s += std::to_string(i.index) + ":" + store::StateName(i.status) + ":" + std::to_string(i.attempts) + " ";
+      s += std::to_string(i.index) + ":" + store::StateName(i.status) + ":" +
+           std::to_string(i.attempts) + " ";
   }
   return s;
 }
@@ -838,8 +851,8 @@ TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
     s.set(zmq::sockopt::linger, 2000);
     s.connect(endpoint_);
     for (size_t k = 0; k < frames.size(); ++k)
-      s.send(zmq::buffer(frames[k]), k + 1 < frames.size() ? zmq::send_flags::sndmore
-                                                           : zmq::send_flags::none);
+      s.send(zmq::buffer(frames[k]),
+             k + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
   };
   wire::Envelope hello;
   hello.set_version(1);
@@ -860,7 +873,7 @@ TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
   send_frames({good.substr(0, good.size() / 2)});  // truncated
   send_frames({no_body.SerializeAsString()});
   send_frames({std::string()});
-  send_frames({good, good});                       // two frames
+  send_frames({good, good});  // two frames
   send_frames({huge.SerializeAsString()});
   send_frames({giant.SerializeAsString()});
   for (int k = 0; k < 200; ++k) send_frames({random.substr(0, 1 + k)});  // a flood
@@ -887,8 +900,8 @@ TEST_F(EvolutionIT, BadMessagesLeaveTheMasterRunningAndItsStateUnchanged) {
 
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(master->Running()) << master->Stderr();
-  auto status = RunCommand({kCtl, "--master", endpoint_, "status", "--json"},
-                           (dir_ / "ctl_status").string());
+  auto status =
+      RunCommand({kCtl, "--master", endpoint_, "status", "--json"}, (dir_ / "ctl_status").string());
   EXPECT_EQ(status.code, 0) << status.err;
   EXPECT_EQ(Snapshot(db_), before);
   const std::string log = master->Stderr();
@@ -979,8 +992,8 @@ TEST_F(EvolutionIT, FailingEpisodesPauseTheRunWithTheFirstErrorUntilResumed) {
   broken.Hello("broken", "build-B");
   for (int i = 0; i < 3; ++i) {
     const wire::Work work = broken.Next(wire::Envelope::kWork).work();
-    broken.Send(HandWorker::ErrorFor(work, i == 0 ? "robot.model: cannot load (the first)"
-                                                  : "robot.model: cannot load"));
+    broken.Send(HandWorker::ErrorFor(
+        work, i == 0 ? "robot.model: cannot load (the first)" : "robot.model: cannot load"));
     broken.Next(wire::Envelope::kAck);
   }
   wire::Envelope goodbye;
@@ -992,7 +1005,8 @@ TEST_F(EvolutionIT, FailingEpisodesPauseTheRunWithTheFirstErrorUntilResumed) {
   std::string status_json;
   for (int i = 0; i < 50 && status_json.find("\"paused\"") == std::string::npos; ++i) {
     std::this_thread::sleep_for(100ms);
-    status_json = RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string()).out;
+    status_json =
+        RunCommand({kCtl, "--db", db_, "status", "--json"}, (dir_ / "status").string()).out;
   }
   EXPECT_NE(status_json.find("\"paused\""), std::string::npos) << status_json;
   EXPECT_NE(status_json.find("\"error\": \"" + first_error + "\""), std::string::npos)
@@ -1022,7 +1036,8 @@ TEST_F(EvolutionIT, FailingEpisodesPauseTheRunWithTheFirstErrorUntilResumed) {
 
   // The cause fixed (a worker that can run episodes), a resume ends the run with the bits of
   // an undisturbed one.
-  auto resume = RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
+  auto resume =
+      RunCommand({kCtl, "--master", endpoint_, "resume", "1"}, (dir_ / "resume").string());
   ASSERT_EQ(resume.code, 0) << resume.err;
   auto worker = StartWorker("fixed");
   auto code = master->Wait(60s);
@@ -1090,7 +1105,6 @@ evolution { population: 6 selection: 2 max_generations: 2 init { type: GAUSSIAN 
   EXPECT_EQ(DumpJson(replayed->at("fitness")), DumpJson(stored->at("fitness")));
 }
 
-
 // --- a setup's files travel with it (issue 13) ---------------------------------------------
 
 const char* const kFilesPhysics = R"(seed: 5
@@ -1111,8 +1125,7 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
   const std::string ref_db = (ref_dir / "ref.db").string();
   auto ref = RunCommand({kMaster, "--db", ref_db, "--setup",
                          WriteSetup(ref_dir, std::string("name: \"files-it\"\n") + kFilesPhysics),
-                         "--bind", "tcp://127.0.0.1:0", "--local-workers", "1",
-                         "--exit-when-done"},
+                         "--bind", "tcp://127.0.0.1:0", "--local-workers", "1", "--exit-when-done"},
                         (ref_dir / "master").string(), 180s);
   ASSERT_EQ(ref.code, 0) << ref.err;
 
@@ -1121,8 +1134,8 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
   fs::copy_file(std::string(SIMLOID_SOURCE_DIR) + "/worker/models/bioloid.urdf",
                 robot_dir / "my_robot.urdf");
   const std::string setup = WriteSetup(
-      robot_dir, std::string("name: \"files-it\"\nrobot { model: \"my_robot.urdf\" }\n") +
-                     kFilesPhysics);
+      robot_dir,
+      std::string("name: \"files-it\"\nrobot { model: \"my_robot.urdf\" }\n") + kFilesPhysics);
   Process master({kMaster, "--db", db_, "--bind", "tcp://127.0.0.1:0", "--endpoint-file",
                   endpoint_file_, "--exit-when-done", "--setup", setup},
                  (dir_ / "master").string());
@@ -1144,8 +1157,7 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
   worker.Wait(10s);
 
   auto best = [&](const std::string& db, const std::string& tag) {
-    auto out = RunCommand({kCtl, "--db", db, "best", "files-it", "--json"},
-                          (dir_ / tag).string());
+    auto out = RunCommand({kCtl, "--db", db, "best", "files-it", "--json"}, (dir_ / tag).string());
     EXPECT_EQ(out.code, 0) << out.err;
     return out.out;
   };
@@ -1155,8 +1167,7 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
   // Exported with its files, the setup replays the stored best to the bit, again with no
   // models folder.
   const fs::path out = dir_ / "export";
-  auto exported = RunCommand({kCtl, "--db", db_, "export-setup", "files-it", "--out",
-                              out.string()},
+  auto exported = RunCommand({kCtl, "--db", db_, "export-setup", "files-it", "--out", out.string()},
                              (dir_ / "export_cmd").string());
   ASSERT_EQ(exported.code, 0) << exported.err;
   const std::string genome = (dir_ / "best.genome").string();
@@ -1166,13 +1177,13 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
             0);
   auto stored = ParseJson(far_best);
   ASSERT_TRUE(stored.ok()) << far_best;
-  auto replay = RunCommand(
-      {"/bin/sh", "-c",
-       "cd " + Shell(elsewhere.string()) + " && SIMLOID_MODELS_DIR=/nonexistent exec " +
-           Shell(kWorker) + " eval --setup " + Shell((out / "setup.pbtxt").string()) +
-           " --genome " + Shell(genome) + " --episode-seed " +
-           stored->at("episode_seed").get<std::string>() + " --json"},
-      (dir_ / "replay").string(), 60s);
+  auto replay =
+      RunCommand({"/bin/sh", "-c",
+                  "cd " + Shell(elsewhere.string()) + " && SIMLOID_MODELS_DIR=/nonexistent exec " +
+                      Shell(kWorker) + " eval --setup " + Shell((out / "setup.pbtxt").string()) +
+                      " --genome " + Shell(genome) + " --episode-seed " +
+                      stored->at("episode_seed").get<std::string>() + " --json"},
+                 (dir_ / "replay").string(), 60s);
   ASSERT_EQ(replay.code, 0) << replay.err;
   auto replayed = ParseJson(replay.out);
   ASSERT_TRUE(replayed.ok()) << replay.out;
@@ -1181,10 +1192,10 @@ TEST_F(EvolutionIT, SetupFilesTravelWithTheRunByContent) {
 
 TEST_F(EvolutionIT, MissingOrOversizedSetupFileRefusesTheRun) {
   auto add = [&](const std::string& model, const std::string& tag) {
-    return RunCommand({kMaster, "--db", db_, "--setup",
-                       WriteSetup(dir_, "robot { model: \"" + model + "\" }\n"), "--bind",
-                       "tcp://127.0.0.1:0", "--exit-when-done"},
-                      (dir_ / tag).string());
+    return RunCommand(
+        {kMaster, "--db", db_, "--setup", WriteSetup(dir_, "robot { model: \"" + model + "\" }\n"),
+         "--bind", "tcp://127.0.0.1:0", "--exit-when-done"},
+        (dir_ / tag).string());
   };
   auto missing = add("/nonexistent/robot.urdf", "missing");
   EXPECT_EQ(missing.code, 2);

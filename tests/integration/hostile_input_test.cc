@@ -62,8 +62,12 @@ class HostileInputIT : public ::testing::Test {
 };
 
 // Run keys that look like numbers but are none: too large for int64, or other spellings.
-const std::vector<std::string> kOddKeys = {"99999999999999999999999", "9223372036854775808",
-                                           "00000000000000000000000000001x", "-1", " 1", ""};
+const std::vector<std::string> kOddKeys = {"99999999999999999999999",
+                                           "9223372036854775808",
+                                           "00000000000000000000000000001x",
+                                           "-1",
+                                           " 1",
+                                           ""};
 
 TEST_F(HostileInputIT, OddRunKeysAreAnsweredNeverEndTheMaster) {
   auto master = StartMaster();

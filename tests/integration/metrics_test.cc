@@ -41,7 +41,8 @@ struct Scrape {
 };
 
 Scrape Parse(const std::string& text) {
-  static const std::regex sample(R"(^([a-zA-Z_:][a-zA-Z0-9_:]*)(\{([a-zA-Z_][a-zA-Z0-9_]*="([^"\\]|\\.)*",?)*\})? ([-+0-9.eE]+|NaN|[+-]Inf)$)");
+  static const std::regex sample(
+      R"(^([a-zA-Z_:][a-zA-Z0-9_:]*)(\{([a-zA-Z_][a-zA-Z0-9_]*="([^"\\]|\\.)*",?)*\})? ([-+0-9.eE]+|NaN|[+-]Inf)$)");
   static const std::regex type(R"(^# TYPE ([a-zA-Z_:][a-zA-Z0-9_:]*) (counter|gauge|histogram)$)");
   Scrape s;
   std::istringstream in(text);
@@ -71,8 +72,8 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
   std::ofstream(setup) << kSetup;
   const int port = FreePort();
   const std::string endpoint_file = (dir / "endpoint").string();
-  Process master({kBin + "/evo-master", "--db", db, "--setup", setup, "--bind",
-                  "tcp://127.0.0.1:0", "--endpoint-file", endpoint_file, "--metrics",
+  Process master({kBin + "/evo-master", "--db", db, "--setup", setup, "--bind", "tcp://127.0.0.1:0",
+                  "--endpoint-file", endpoint_file, "--metrics",
                   "127.0.0.1:" + std::to_string(port), "--local-workers", "1"},
                  (dir / "master").string());
   const std::string endpoint = WaitForEndpoint(endpoint_file, master);
@@ -101,8 +102,8 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
   client.set_read_timeout(5, 0);
   Scrape s;
   // Until the run has finished (bounded).
-  for (auto deadline = std::chrono::steady_clock::now() + 60s; std::chrono::steady_clock::now() < deadline;
-       std::this_thread::sleep_for(100ms)) {
+  for (auto deadline = std::chrono::steady_clock::now() + 60s;
+       std::chrono::steady_clock::now() < deadline; std::this_thread::sleep_for(100ms)) {
     auto res = client.Get("/metrics");
     ASSERT_TRUE(res) << "no answer on 127.0.0.1:" << port << "\n" << master.Stderr();
     ASSERT_EQ(res->status, 200);
@@ -115,11 +116,12 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
       break;
   }
   EXPECT_TRUE(s.bad_lines.empty()) << s.bad_lines.front();
-  ASSERT_TRUE(s.samples.count(R"(simloid_run_generation{run="1",name="metrics-it",state="finished"})"))
+  ASSERT_TRUE(
+      s.samples.count(R"(simloid_run_generation{run="1",name="metrics-it",state="finished"})"))
       << master.Stderr();
 
-  const Output status = RunCommand({kBin + "/evo-ctl", "--db", db, "status", "--json"},
-                                   (dir / "status").string());
+  const Output status =
+      RunCommand({kBin + "/evo-ctl", "--db", db, "status", "--json"}, (dir / "status").string());
   auto doc = ParseJson(status.out);
   ASSERT_TRUE(doc.ok()) << status.out;
   const Json& run = doc->at("runs").at(0);
@@ -145,10 +147,10 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
     }
   }
   EXPECT_GT(s.samples["simloid_store_commit_seconds_sum"], 0);
-  for (const char* name : {"simloid_evaluations_total", "simloid_results_rejected_total",
-                           "simloid_leases_in_flight", "simloid_leases_expired_total",
-                           "simloid_workers_connected", "simloid_queue_depth",
-                           "simloid_run_generation", "simloid_run_best_fitness"})
+  for (const char* name :
+       {"simloid_evaluations_total", "simloid_results_rejected_total", "simloid_leases_in_flight",
+        "simloid_leases_expired_total", "simloid_workers_connected", "simloid_queue_depth",
+        "simloid_run_generation", "simloid_run_best_fitness"})
     EXPECT_TRUE(s.types.count(name)) << name;
   EXPECT_EQ(s.types["simloid_store_commit_seconds"], "histogram");
   EXPECT_EQ(s.types["simloid_evaluations_total"], "counter");
@@ -162,11 +164,12 @@ TEST(MetricsIT, ScrapedNumbersAgreeWithTheRun) {
 }
 
 TEST(MetricsIT, BadAddressIsRefused) {
-  const fs::path dir = fs::temp_directory_path() / ("simloid_metrics_bad_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("simloid_metrics_bad_" + std::to_string(getpid()));
   fs::create_directories(dir);
-  const Output r = RunCommand({kBin + "/evo-master", "--db", (dir / "x.db").string(), "--metrics",
-                               "127.0.0.1"},
-                              (dir / "master").string());
+  const Output r =
+      RunCommand({kBin + "/evo-master", "--db", (dir / "x.db").string(), "--metrics", "127.0.0.1"},
+                 (dir / "master").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("expected HOST:PORT"), std::string::npos) << r.err;
 }

@@ -8,9 +8,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -57,8 +57,8 @@ std::string Best(const fs::path& dir, const std::string& db, const std::string& 
 }
 
 std::string History(const fs::path& dir, const std::string& db, const std::string& log) {
-  const Output r = RunCommand({kBin + "/evo-ctl", "--db", db, "history", "soak-it"},
-                              (dir / log).string());
+  const Output r =
+      RunCommand({kBin + "/evo-ctl", "--db", db, "history", "soak-it"}, (dir / log).string());
   EXPECT_EQ(r.code, 0) << r.err;
   return r.out;
 }
@@ -91,8 +91,7 @@ std::string Hostile(int k, uint64_t generation) {
     case 3: return result(inf, 0.001);
     case 4: return result(-1e308, 0.001);
     case 5: return result(1.0, inf);
-    case 6:
-      return Envelope([](wire::Envelope& e) { e.mutable_credit()->set_n(UINT32_MAX); });
+    case 6: return Envelope([](wire::Envelope& e) { e.mutable_credit()->set_n(UINT32_MAX); });
     case 7:
       return Envelope([&](wire::Envelope& e) {
         e.mutable_control_request()->set_command(wire::ControlRequest::BEST);
@@ -120,8 +119,8 @@ TEST(SoakIT, HostileCrowdBesideOneHonestWorker) {
 
   // Disturbed: the honest worker is slowed a little so the crowd meets every generation.
   const std::string db = (dir / "soak.db").string(), endpoint_file = (dir / "endpoint").string();
-  Process master({kBin + "/evo-master", "--db", db, "--setup", setup, "--bind",
-                  "tcp://127.0.0.1:0", "--endpoint-file", endpoint_file, "--exit-when-done"},
+  Process master({kBin + "/evo-master", "--db", db, "--setup", setup, "--bind", "tcp://127.0.0.1:0",
+                  "--endpoint-file", endpoint_file, "--exit-when-done"},
                  (dir / "master").string());
   const std::string endpoint = WaitForEndpoint(endpoint_file, master);
   ASSERT_FALSE(endpoint.empty()) << master.Stderr();

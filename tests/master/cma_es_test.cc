@@ -190,8 +190,7 @@ TEST(CmaEsTest, MirroredSolvesSphere) {
   auto gen = (*opt)->Ask(0);
   ASSERT_TRUE(gen.ok());
   // Sample 1 is sample 0 mirrored through the mean (u = 0.6): genes sum to 2 * 1.
-  for (size_t j = 0; j < 4; ++j)
-    EXPECT_NEAR((*gen)[0].genome[j] + (*gen)[1].genome[j], 2.0, 1e-12);
+  for (size_t j = 0; j < 4; ++j) EXPECT_NEAR((*gen)[0].genome[j] + (*gen)[1].genome[j], 2.0, 1e-12);
   Outcome o = Minimize(s, Sphere, 10, 1, 1e-8, 100000);
   EXPECT_LE(o.best, 1e-8) << o.stop;
 }

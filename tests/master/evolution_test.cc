@@ -323,10 +323,9 @@ TEST(EpisodeSeedTest, SameEveryGenerationUnlessRandomized) {
 
 TEST(ChangeDuringRunTest, BreedingParametersChangeAndNothingElse) {
   simloid::Setup current = DefaultSetup();
-  auto changed = ChangeDuringRun(current, std::vector<std::string>{
-                                              "evolution.gene_mutation_sigma=0.02",
-                                              "evolution.padding=COPY",
-                                              "evolution.max_generations=7"});
+  auto changed = ChangeDuringRun(
+      current, std::vector<std::string>{"evolution.gene_mutation_sigma=0.02",
+                                        "evolution.padding=COPY", "evolution.max_generations=7"});
   ASSERT_TRUE(changed.ok()) << changed.error().message;
   EXPECT_EQ(changed->evolution().gene_mutation_sigma(), 0.02);
   EXPECT_EQ(changed->evolution().padding(), Evolution::COPY);
@@ -356,7 +355,8 @@ TEST(ChangeDuringRunTest, RefusesInvalidValuesAndEmptyChanges) {
       current, std::vector<std::string>{"evolution.selection=" +
                                         std::to_string(current.evolution().population() + 1)});
   ASSERT_FALSE(too_many.ok());
-  EXPECT_NE(too_many.error().message.find("selection"), std::string::npos) << too_many.error().message;
+  EXPECT_NE(too_many.error().message.find("selection"), std::string::npos)
+      << too_many.error().message;
   auto out_of_range =
       ChangeDuringRun(current, std::vector<std::string>{"evolution.gene_mutation_probability=2"});
   EXPECT_FALSE(out_of_range.ok());

@@ -309,8 +309,8 @@ TEST(SchedulerTest, OnlyALiveLeaseHolderMayComplete) {
   ASSERT_EQ(s.Dispatch(t0).size(), 2u);  // holder: #0, other: #1
   EXPECT_TRUE(s.Holds("holder", Key(0)));
   EXPECT_FALSE(s.Holds("other", Key(0)));
-  EXPECT_FALSE(s.Holds("stranger", Key(0)));       // never said hello
-  EXPECT_FALSE(s.Holds("holder", Key(0, 1)));      // another generation
+  EXPECT_FALSE(s.Holds("stranger", Key(0)));          // never said hello
+  EXPECT_FALSE(s.Holds("holder", Key(0, 1)));         // another generation
   EXPECT_FALSE(s.Holds("holder", {kRun + 1, 0, 0}));  // another run
   // A non-holder's result ends no one's lease.
   EXPECT_FALSE(s.EndLease("other", Key(0), 0).has_value());

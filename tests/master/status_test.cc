@@ -9,8 +9,9 @@ store::RunRecord Running(const std::string& evolution, uint64_t generation, uint
                          double evals_per_second, const std::string& more_setup = "") {
   store::RunRecord r;
   r.name = "r";
-  r.setup_text = "name: \"r\" controller { type: \"sine\" } task { type: \"sphere\" } evolution { " +
-                 evolution + " } " + more_setup;
+  r.setup_text =
+      "name: \"r\" controller { type: \"sine\" } task { type: \"sphere\" } evolution { " +
+      evolution + " } " + more_setup;
   r.generation = generation;
   r.evaluations = evaluations;
   r.evals_per_second = evals_per_second;
@@ -20,8 +21,8 @@ store::RunRecord Running(const std::string& evolution, uint64_t generation, uint
 // The GA's generation limit is the only one it has: (60 - 10) generations of 35 new
 // individuals at 5/s.
 TEST(RunStatus, GaTimeToLimitCountsTheGenerationsLeft) {
-  const RunStatus s = RunStatusFromRecord(
-      Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5));
+  const RunStatus s =
+      RunStatusFromRecord(Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5));
   ASSERT_TRUE(s.seconds_to_limit.has_value());
   EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 50 * 35 / 5.0);
 }
@@ -29,8 +30,9 @@ TEST(RunStatus, GaTimeToLimitCountsTheGenerationsLeft) {
 // A CMA-ES run with an evaluation budget ends at the budget, not at a generation limit that
 // it will never reach: 2,000 evaluations left at 4/s.
 TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
-  const std::string cma = "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
-                          "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  const std::string cma =
+      "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
+      "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
   RunStatus s = RunStatusFromRecord(Running(cma, 99, 1000, 4));
   ASSERT_TRUE(s.seconds_to_limit.has_value());
   EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 500);
@@ -40,8 +42,9 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
   EXPECT_EQ(*s.seconds_to_limit, 0);
   // A generation limit that comes first ends it instead, as the text table says: (20 - 9)
   // generations of 10 (100 evaluations in 10 generations) at 4/s.
-  const std::string short_cma = "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
-                                "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  const std::string short_cma =
+      "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
+      "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
   s = RunStatusFromRecord(Running(short_cma, 9, 100, 4));
   ASSERT_TRUE(s.seconds_to_limit.has_value());
   EXPECT_DOUBLE_EQ(*s.seconds_to_limit, 11 * 10 / 4.0);
@@ -63,8 +66,9 @@ TEST(RunStatus, CmaEsTimeToLimitIsTheEvaluationBudgetWhenThatComesFirst) {
 // rather than a generation limit of 100,000 it will never reach; without a budget, the
 // generation limit as before, and a budget that a small generation limit beats is still shown.
 TEST(RunStatus, TextTableShowsTheLimitThatEndsTheRun) {
-  const std::string cma = "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
-                          "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  const std::string cma =
+      "algorithm: CMA_ES max_generations: 100000 init { type: GAUSSIAN } "
+      "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
   const RunStatus budgeted = RunStatusFromRecord(Running(cma, 99, 1000, 4));
   EXPECT_EQ(budgeted.max_evaluations, 3000u);
   const Json doc = StatusDocument({budgeted}, {}, "test");
@@ -78,15 +82,18 @@ TEST(RunStatus, TextTableShowsTheLimitThatEndsTheRun) {
   EXPECT_EQ(text.find("/100000"), std::string::npos) << text;
   EXPECT_NE(text.find("1000/3000"), std::string::npos) << text;
 
-  text = FormatStatus(StatusDocument(
-      {RunStatusFromRecord(Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5))},
-      {}, "test"));
+  text = FormatStatus(
+      StatusDocument({RunStatusFromRecord(
+                         Running("population: 50 selection: 15 max_generations: 60", 10, 350, 5))},
+                     {}, "test"));
   EXPECT_NE(text.find("10/60"), std::string::npos) << text;
   EXPECT_EQ(text.find("350/"), std::string::npos) << text;
 
-  const std::string short_cma = "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
-                                "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
-  text = FormatStatus(StatusDocument({RunStatusFromRecord(Running(short_cma, 9, 100, 4))}, {}, "test"));
+  const std::string short_cma =
+      "algorithm: CMA_ES max_generations: 20 init { type: GAUSSIAN } "
+      "cma_es { sigma0: 0.1 max_evaluations: 3000 }";
+  text = FormatStatus(
+      StatusDocument({RunStatusFromRecord(Running(short_cma, 9, 100, 4))}, {}, "test"));
   EXPECT_NE(text.find("9/20"), std::string::npos) << text;
   EXPECT_NE(text.find("100/3000"), std::string::npos) << text;
 }
@@ -117,8 +124,8 @@ TEST(RunStatus, NoisyRunsBestIsCalledTheLuckiestDraw) {
   EXPECT_FALSE(fixed.noisy_fitness) << "the same worlds every generation";
   EXPECT_FALSE(RunStatusFromRecord(Running(redrawn, 3, 200, 1)).noisy_fitness)
       << "new seeds, but nothing that a seed draws";
-  EXPECT_TRUE(RunStatusFromRecord(Running(redrawn, 3, 200, 1,
-                                          "simulation { floor { type: ROUGH rough_seed: 0 } }"))
+  EXPECT_TRUE(RunStatusFromRecord(
+                  Running(redrawn, 3, 200, 1, "simulation { floor { type: ROUGH rough_seed: 0 } }"))
                   .noisy_fitness);
   EXPECT_FALSE(RunStatusFromRecord(Running(redrawn, 3, 200, 1,
                                            "simulation { floor { type: ROUGH rough_seed: 5 } }"))

@@ -127,7 +127,10 @@ TEST_F(StoreTest, NewDatabaseRoundTripsBitForBit) {
 
 TEST_F(StoreTest, OptimizerStateRoundTripsAsBytes) {
   const std::string path = Path("state.db");
-  const std::string state("\x00\x01\xff" "CMA\x00", 7);
+  const std::string state(
+      "\x00\x01\xff"
+      "CMA\x00",
+      7);
   auto s = Store::Open(path, Store::Mode::kReadWrite);
   ASSERT_TRUE(s.ok()) << s.error().message;
   ASSERT_TRUE((*s)->Begin().ok());
@@ -187,8 +190,9 @@ TEST_F(StoreTest, RefusesATextFile) {
 
 TEST_F(StoreTest, RefusesSomeoneElsesSqliteDatabase) {
   const std::string path = Path("other.db");
-  Sql(path, "CREATE TABLE customers(id INTEGER PRIMARY KEY, name TEXT);"
-            "INSERT INTO customers(name) VALUES('ada');");
+  Sql(path,
+      "CREATE TABLE customers(id INTEGER PRIMARY KEY, name TEXT);"
+      "INSERT INTO customers(name) VALUES('ada');");
   ExpectRefusedUntouched(path, "not a Simloid evolution database");
 }
 
@@ -417,4 +421,3 @@ TEST_F(StoreTest, BestSoFarIsTheBestOfTheCompletedGenerations) {
 
 }  // namespace
 }  // namespace simloid::store
-

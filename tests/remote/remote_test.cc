@@ -27,7 +27,8 @@ using testing::LineClient;
 using testing::Number;
 
 Setup Load(const std::string& file, std::vector<std::string> overrides = {}) {
-  auto s = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + file, std::move(overrides)});
+  auto s =
+      LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + file, std::move(overrides)});
   EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
   return s.ok() ? *s : Setup();
 }
@@ -83,7 +84,8 @@ class Server {
     auto c = std::make_unique<LineClient>(port());
     EXPECT_TRUE(c->connected());
     auto greeting = c->ReadLine();
-    EXPECT_TRUE(greeting && greeting->rfind("simloid-tcp 1 ", 0) == 0) << greeting.value_or("<none>");
+    EXPECT_TRUE(greeting && greeting->rfind("simloid-tcp 1 ", 0) == 0)
+        << greeting.value_or("<none>");
     return c;
   }
 
@@ -122,7 +124,8 @@ TEST(RemoteTest, ShippedSineGaitThroughTheSocketReachesEvalsFitnessBitForBit) {
 }
 
 TEST(RemoteTest, SineAtTenMillisecondStepsMatchesEval) {
-  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=3", "simulation.step_seconds=0.01"});
+  simloid::Setup setup =
+      Load("a1-sine-n2.pbtxt", {"task.episode_seconds=3", "simulation.step_seconds=0.01"});
   Server server(setup);
   auto client = server.Connect();
   ExpectSameAsEval(*client, setup, BusyGenome(setup), 5);
@@ -142,8 +145,9 @@ TEST(RemoteTest, NeuralControllerWithSensorsMatchesEval) {
 // QuickStep draws from ODE's global generator: two sessions stepping in turn must each still
 // follow their own seed.
 TEST(RemoteTest, InterleavedQuickStepSessionsEachMatchEval) {
-  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=2", "simulation.solver=QUICKSTEP",
-                                          "simulation.solver_iterations=20"});
+  simloid::Setup setup = Load(
+      "a1-sine-n2.pbtxt",
+      {"task.episode_seconds=2", "simulation.solver=QUICKSTEP", "simulation.solver_iterations=20"});
   const auto genome = BusyGenome(setup);
   auto names = ServoNames(setup);
   Server server(setup);
@@ -166,7 +170,8 @@ TEST(RemoteTest, InterleavedQuickStepSessionsEachMatchEval) {
       EXPECT_EQ(Bits(Number(fb["fitness"])), Bits(eval_b->fitness));
       return;
     }
-    for (auto [client, line, over] : {std::tuple{a.get(), &la, over_a}, std::tuple{b.get(), &lb, over_b}}) {
+    for (auto [client, line, over] :
+         {std::tuple{a.get(), &la, over_a}, std::tuple{b.get(), &lb, over_b}}) {
       if (over) continue;
       ControllerInputs in;
       in.time = Number(Fields(*line)["t"]);
@@ -223,13 +228,15 @@ TEST(RemoteTest, ResetWithoutASeedPlaysEvalsDefaultEpisode) {
 TEST(RemoteTest, ProtocolShape) {
   // The protocol's shape, not the physics: with half the torque and zero goals the AX12 robot
   // falls before t = 1 (the episode ends `aborted`), so the ideal servo keeps the run to its end.
-  simloid::Setup setup = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=1", "task.init_seconds=0.1",
-                                                   "servo.model=IDEAL"});
+  simloid::Setup setup = Load(
+      "a1-sine-n2.pbtxt", {"task.episode_seconds=1", "task.init_seconds=0.1", "servo.model=IDEAL"});
   Server server(setup);
   LineClient client(server.port());
   auto greeting = client.ReadLine();
   ASSERT_TRUE(greeting);
-  EXPECT_EQ(*greeting, "simloid-tcp 1 setup=a1-sine-n2 servos=19 accels=16 step=0.02 period=0.02 sensors=pos,acc");
+  EXPECT_EQ(
+      *greeting,
+      "simloid-tcp 1 setup=a1-sine-n2 servos=19 accels=16 step=0.02 period=0.02 sensors=pos,acc");
   auto info = Fields(client.Ask("info"));
   EXPECT_EQ(info["servos"], "19");
   EXPECT_EQ(testing::Numbers(info["lower"]).size(), 19u);
@@ -249,13 +256,18 @@ TEST(RemoteTest, ProtocolShape) {
   EXPECT_EQ(client.Ask("torque all 1023 512"), "ok");
   EXPECT_EQ(client.Ask("torque r_knee 1023 1023"), "ok");
   EXPECT_EQ(client.Ask("speed 0 100"), "ok");
-  EXPECT_EQ(client.Ask("goals 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512"), "ok");
+  EXPECT_EQ(
+      client.Ask(
+          "goals 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512 512"),
+      "ok");
   std::string line;
   for (int i = 0; i < 100 && Fields(line)["state"] != "done"; ++i) line = client.Ask("done");
   EXPECT_EQ(Fields(line)["state"], "done");
   EXPECT_EQ(Fields(line)["t"], "1");
   EXPECT_EQ(client.Ask("done").rfind("error done: episode over", 0), 0u);
-  EXPECT_EQ(client.Ask("targets 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0").rfind("error targets: episode over", 0), 0u);
+  EXPECT_EQ(client.Ask("targets 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0")
+                .rfind("error targets: episode over", 0),
+            0u);
   EXPECT_EQ(Fields(client.Ask("reset"))["state"], "start");
   EXPECT_EQ(client.Ask("quit"), "bye");
   EXPECT_TRUE(client.AtEof());
@@ -280,40 +292,53 @@ TEST(RemoteTest, EveryBadInputGetsOneErrorLineAndTheSessionGoesOn) {
       {"targets" + Zeros(19), "error targets: no episode"},
       {"torque 0 1 1", "error torque: no episode"},
   };
-  for (const auto& c : before_reset) EXPECT_EQ(client->Ask(c.line).rfind(c.reply_prefix, 0), 0u) << c.line;
+  for (const auto& c : before_reset)
+    EXPECT_EQ(client->Ask(c.line).rfind(c.reply_prefix, 0), 0u) << c.line;
   ASSERT_EQ(Fields(client->Ask("reset 1"))["state"], "start");
   const std::vector<Case> cases = {
       {"frobnicate 1 2", "error unknown command \"frobnicate\" (commands: help info"},
       {"", "error empty line"},
       {"\x01\x02\xff", "error unknown command \"???\""},
       {"TARGETS" + Zeros(19), "error unknown command \"TARGETS\""},
-      {"targets 1 2 3", "error targets: expected 19 values (one per servo), got 3; nothing changed"},
+      {"targets 1 2 3",
+       "error targets: expected 19 values (one per servo), got 3; nothing changed"},
       {"targets" + Zeros(20), "error targets: expected 19 values (one per servo), got 20"},
-      {"targets" + Zeros(19, "abc"), "error targets: value 18 \"abc\" is not a number; nothing changed"},
+      {"targets" + Zeros(19, "abc"),
+       "error targets: value 18 \"abc\" is not a number; nothing changed"},
       {"targets" + Zeros(19, "1.5x"), "error targets: value 18 \"1.5x\" is not a number"},
-      {"targets" + Zeros(19, "nan"), "error targets: value 18 \"nan\" is not finite; nothing changed"},
+      {"targets" + Zeros(19, "nan"),
+       "error targets: value 18 \"nan\" is not finite; nothing changed"},
       {"targets" + Zeros(19, "-inf"), "error targets: value 18 \"-inf\" is not finite"},
       {"targets" + Zeros(19, "1e999"), "error targets: value 18 \"1e999\" is not finite"},
       {"targets" + Zeros(19, "0x"), "error targets: value 18 \"0x\" is not a number"},
       {"targets" + Zeros(19, "100"), "ok clipped=1"},
-      {"goals" + Zeros(19, "1024"), "error goals: value 18 \"1024\" is not an AX-12 goal position (an integer 0..1023)"},
+      {"goals" + Zeros(19, "1024"),
+       "error goals: value 18 \"1024\" is not an AX-12 goal position (an integer 0..1023)"},
       {"goals" + Zeros(19, "-1"), "error goals: value 18 \"-1\" is not an AX-12 goal position"},
       {"goals" + Zeros(19, "5.5"), "error goals: value 18 \"5.5\" is not an AX-12 goal position"},
-      {"torque 19 10 10", "error torque: unknown servo \"19\" (an index 0..18, a name as in info, or all)"},
+      {"torque 19 10 10",
+       "error torque: unknown servo \"19\" (an index 0..18, a name as in info, or all)"},
       {"torque l_nose 10 10", "error torque: unknown servo \"l_nose\""},
-      {"torque 0 1024 10", "error torque: value \"1024\" is not an AX-12 register value (an integer 0..1023); nothing changed"},
+      {"torque 0 1024 10",
+       "error torque: value \"1024\" is not an AX-12 register value (an integer 0..1023); nothing "
+       "changed"},
       {"torque 0 10", "error torque: expected torque <servo|all> <max_torque> <torque_limit>"},
       {"speed all -1", "error speed: value \"-1\" is not an AX-12 register value"},
       {"speed all", "error speed: expected speed <servo|all> <units>"},
       {"reset -5", "error reset: episode seed \"-5\" is not an unsigned 64-bit integer"},
-      {"reset 18446744073709551616", "error reset: episode seed \"18446744073709551616\" is not an unsigned"},
+      {"reset 18446744073709551616",
+       "error reset: episode seed \"18446744073709551616\" is not an unsigned"},
       {"reset 1 2", "error reset: expected reset [episode_seed]"},
       {"period 0.013", "error period: \"0.013\" s is not a multiple of the physics step"},
       {"period 0", "error period: expected period <seconds>"},
       {"period nan", "error period: expected period <seconds>"},
       {"period -0.02", "error period: expected period <seconds>"},
-      {"sensors hip", "error sensors: hip is privileged (the real robot cannot measure it): send privileged on first"},
-      {"sensors pos,bogus", "error sensors: unknown sensor \"bogus\" (known: pos,speed,load,acc,feet,angle,hip,heading,gyro)"},
+      {"sensors hip",
+       "error sensors: hip is privileged (the real robot cannot measure it): send privileged on "
+       "first"},
+      {"sensors pos,bogus",
+       "error sensors: unknown sensor \"bogus\" (known: "
+       "pos,speed,load,acc,feet,angle,hip,heading,gyro)"},
       {"privileged maybe", "error privileged: expected privileged on|off"},
       {"done now", "error done: takes no arguments"},
       {"fitness please", "error fitness: takes no arguments"},
@@ -327,11 +352,14 @@ TEST(RemoteTest, EveryBadInputGetsOneErrorLineAndTheSessionGoesOn) {
   EXPECT_EQ(Fields(client->Ask("done"))["state"], "run");
   EXPECT_EQ(client->Ask("quit"), "bye");
 
-  simloid::Setup fine = Load("a1-sine-n2.pbtxt", {"task.episode_seconds=1", "simulation.step_seconds=0.005"});
+  simloid::Setup fine =
+      Load("a1-sine-n2.pbtxt", {"task.episode_seconds=1", "simulation.step_seconds=0.005"});
   Server fine_server(fine);
   auto c2 = fine_server.Connect();
   EXPECT_EQ(c2->Ask("period").rfind("ok period=0.01", 0), 0u);
-  EXPECT_EQ(c2->Ask("period 0.005").rfind("error period: \"0.005\" s is faster than the robot's servo bus", 0), 0u);
+  EXPECT_EQ(c2->Ask("period 0.005")
+                .rfind("error period: \"0.005\" s is faster than the robot's servo bus", 0),
+            0u);
   EXPECT_EQ(c2->Ask("privileged on"), "ok privileged=1 sensors=pos,acc period=0.01");
   EXPECT_EQ(c2->Ask("period 0.005"), "ok period=0.005 from_next_reset");
   EXPECT_EQ(c2->Ask("sensors hip"), "ok sensors=hip");
@@ -396,7 +424,8 @@ TEST(RemoteTest, ClientThatVanishesMidEpisodeLeavesTheOthersRunning) {
     gone->Send("targets 0 0");  // half a line, then gone
   }
   ExpectSameAsEval(*steady, setup, ShippedGait(), 7);
-  for (int i = 0; i < 200 && server.sessions() != 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 200 && server.sessions() != 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(server.sessions(), 1);
 }
 
@@ -438,7 +467,8 @@ TEST(RemoteTest, HundredIdleConnectionsAreServedOrRefusedAndTheServerGoesOn) {
   EXPECT_EQ(refused, 37);
   ExpectSameAsEval(*active, setup, ShippedGait(), 10);
   idle.clear();
-  for (int i = 0; i < 200 && server.sessions() != 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 200 && server.sessions() != 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(server.sessions(), 1);
   auto late = server.Connect();
   EXPECT_EQ(late->Ask("quit"), "bye");
@@ -449,13 +479,15 @@ TEST(RemoteTest, ServerRefusesSetupsAndAddressesItCannotServe) {
   remote::ServerOptions options;
   auto s = remote::TcpServer::Create(analytic, options);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().message.find("task.type: \"sphere\""), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("task.type: \"sphere\""), std::string::npos)
+      << s.error().message;
   simloid::Setup setup = Load("a1-sine-n2.pbtxt");
   for (const char* bad : {"nonsense", "127.0.0.1:", "127.0.0.1:http", "999.1.1.1:7000"}) {
     options.listen = bad;
     auto r = remote::TcpServer::Create(setup, options);
     ASSERT_FALSE(r.ok()) << bad;
-    EXPECT_EQ(r.error().message.rfind("--listen \"" + std::string(bad) + "\"", 0), 0u) << r.error().message;
+    EXPECT_EQ(r.error().message.rfind("--listen \"" + std::string(bad) + "\"", 0), 0u)
+        << r.error().message;
   }
 }
 
@@ -463,12 +495,14 @@ TEST(RemoteTest, ServerRefusesSetupsAndAddressesItCannotServe) {
 // `evo-worker eval --json` prints, bit for bit.
 TEST(RemoteTest, ServeBinaryMatchesEvalBinary) {
   using testing_support::ScratchPath;
-  const std::string setup_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt";
-  const std::string genome_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
-  auto eval = testing::RunCommand({EVO_WORKER_PATH, "eval", "--setup", setup_path, "--set",
-                                   "task.episode_seconds=3", "--genome", genome_path,
-                                   "--episode-seed", "12", "--json"},
-                                  ScratchPath("eval"));
+  const std::string setup_path =
+      std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt";
+  const std::string genome_path =
+      std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2.genome";
+  auto eval = testing::RunCommand(
+      {EVO_WORKER_PATH, "eval", "--setup", setup_path, "--set", "task.episode_seconds=3",
+       "--genome", genome_path, "--episode-seed", "12", "--json"},
+      ScratchPath("eval"));
   ASSERT_EQ(eval.code, 0) << eval.err;
   auto parsed = ParseJson(eval.out);
   ASSERT_TRUE(parsed.ok());
@@ -504,13 +538,17 @@ TEST(RemoteTest, ServeBinaryMatchesEvalBinary) {
 
 TEST(RemoteTest, ServeCommandBadInputExitsTwo) {
   using testing_support::ScratchPath;
-  const std::string setup_path = std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt";
-  auto bad_listen = testing::RunCommand({EVO_WORKER_PATH, "serve", "--setup", setup_path, "--listen", "nowhere"},
-                                        ScratchPath("bad_listen"));
+  const std::string setup_path =
+      std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt";
+  auto bad_listen =
+      testing::RunCommand({EVO_WORKER_PATH, "serve", "--setup", setup_path, "--listen", "nowhere"},
+                          ScratchPath("bad_listen"));
   EXPECT_EQ(bad_listen.code, 2);
-  EXPECT_NE(bad_listen.err.find("--listen \"nowhere\": expected host:port"), std::string::npos) << bad_listen.err;
-  auto bad_timeout = testing::RunCommand(
-      {EVO_WORKER_PATH, "serve", "--setup", setup_path, "--idle-timeout", "-1"}, ScratchPath("bad_timeout"));
+  EXPECT_NE(bad_listen.err.find("--listen \"nowhere\": expected host:port"), std::string::npos)
+      << bad_listen.err;
+  auto bad_timeout =
+      testing::RunCommand({EVO_WORKER_PATH, "serve", "--setup", setup_path, "--idle-timeout", "-1"},
+                          ScratchPath("bad_timeout"));
   EXPECT_EQ(bad_timeout.code, 2);
   EXPECT_NE(bad_timeout.err.find("--idle-timeout"), std::string::npos) << bad_timeout.err;
 }

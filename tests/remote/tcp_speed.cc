@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
 
     const auto t0 = std::chrono::steady_clock::now();
     auto driven = testing::DriveEpisode(client, *setup, *names, *genome, "reset 1");
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!driven.failure.empty()) Die(driven.failure);
     decisions = driven.decisions;
     best_socket = std::max(best_socket, static_cast<double>(local->steps) / wall);

@@ -36,12 +36,25 @@ TEST(BioloidModel, CountsMatchTheThesis) {
 TEST(BioloidModel, ServosInAx12IdOrder) {
   auto m = Bioloid();
   ASSERT_TRUE(m);
-  const std::vector<std::string> expected = {
-      "r_shoulder_pitch", "l_shoulder_pitch", "r_shoulder_roll", "l_shoulder_roll",
-      "r_elbow",          "l_elbow",          "r_hip_yaw",       "l_hip_yaw",
-      "r_hip_roll",       "l_hip_roll",       "r_hip_pitch",     "l_hip_pitch",
-      "r_knee",           "l_knee",           "r_ankle_pitch",   "l_ankle_pitch",
-      "r_ankle_roll",     "l_ankle_roll",     "waist"};
+  const std::vector<std::string> expected = {"r_shoulder_pitch",
+                                             "l_shoulder_pitch",
+                                             "r_shoulder_roll",
+                                             "l_shoulder_roll",
+                                             "r_elbow",
+                                             "l_elbow",
+                                             "r_hip_yaw",
+                                             "l_hip_yaw",
+                                             "r_hip_roll",
+                                             "l_hip_roll",
+                                             "r_hip_pitch",
+                                             "l_hip_pitch",
+                                             "r_knee",
+                                             "l_knee",
+                                             "r_ankle_pitch",
+                                             "l_ankle_pitch",
+                                             "r_ankle_roll",
+                                             "l_ankle_roll",
+                                             "waist"};
   ASSERT_EQ(m->num_servos(), 19);
   for (int i = 0; i < 19; ++i) {
     EXPECT_EQ(m->servos()[i].name, expected[i]) << "servo " << i;
@@ -164,11 +177,12 @@ TEST(UrdfErrors, MissingFile) {
 }
 
 TEST(UrdfErrors, JointWithoutParent) {
-  const std::string e = ErrorOf(std::string("<robot name=\"r\">\n") + kOkLink +
-                                "<link name=\"b\"><inertial><mass value=\"1\"/>"
-                                "<inertia ixx=\"1e-3\" iyy=\"1e-3\" izz=\"1e-3\"/></inertial></link>\n"
-                                "<joint name=\"j\" type=\"fixed\"><child link=\"b\"/></joint>\n"
-                                "</robot>");
+  const std::string e =
+      ErrorOf(std::string("<robot name=\"r\">\n") + kOkLink +
+              "<link name=\"b\"><inertial><mass value=\"1\"/>"
+              "<inertia ixx=\"1e-3\" iyy=\"1e-3\" izz=\"1e-3\"/></inertial></link>\n"
+              "<joint name=\"j\" type=\"fixed\"><child link=\"b\"/></joint>\n"
+              "</robot>");
   EXPECT_NE(e.find("bad.urdf:4: <joint name=\"j\">"), std::string::npos) << e;
   EXPECT_NE(e.find("<parent>"), std::string::npos) << e;
 }

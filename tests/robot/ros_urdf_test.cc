@@ -50,8 +50,9 @@ TEST(RosUrdf, MasslessFramesMergeIntoTheirBody) {
   auto m = LoadRobotModel(kRosStyle);
   ASSERT_TRUE(m.ok()) << m.error().message;
   const RobotModel& r = **m;
-  EXPECT_TRUE(HasNote(r, "merged 4 massless link(s) on fixed joints into the body they are "
-                         "fixed to: base_link, accel_imu, camera_link, camera_optical_frame"));
+  EXPECT_TRUE(HasNote(r,
+                      "merged 4 massless link(s) on fixed joints into the body they are "
+                      "fixed to: base_link, accel_imu, camera_link, camera_optical_frame"));
   // Bodies only: the torso (root now) and the two arms.
   ASSERT_EQ(r.links().size(), 3u);
   EXPECT_EQ(r.links()[r.root_link()].name, "torso");
@@ -89,13 +90,14 @@ TEST(RosUrdf, MasslessBoardKeepsItsFrameOnTheBody) {
   EXPECT_EQ(r.links()[b.link].name, "torso");
   EXPECT_TRUE(b.offset.translation().isApprox(Eigen::Vector3d(0.02, 0, 0)));
   // rpy = (0, -pi/2, 0): the board's x axis is the torso's z axis.
-  EXPECT_TRUE((b.offset.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitZ(),
-                                                                       1e-12));
+  EXPECT_TRUE(
+      (b.offset.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitZ(), 1e-12));
 }
 
 TEST(RosUrdf, MasslessLinkOnAMovingJointIsAnError) {
   const std::string e =
-      ErrorOf("<robot name=\"r\">\n<link name=\"a\">" + Inertial() + "</link>\n"
+      ErrorOf("<robot name=\"r\">\n<link name=\"a\">" + Inertial() +
+              "</link>\n"
               "<link name=\"wheel\"/>\n"
               "<joint name=\"spin\" type=\"revolute\"><parent link=\"a\"/>"
               "<child link=\"wheel\"/><limit lower=\"-1\" upper=\"1\"/></joint>\n</robot>");
@@ -108,7 +110,8 @@ TEST(RosUrdf, MasslessLinkOnAMovingJointIsAnError) {
 TEST(RosUrdf, MasslessRootNeedsExactlyOneFixedBody) {
   const std::string two =
       ErrorOf("<robot name=\"r\">\n<link name=\"base_link\"/>\n<link name=\"a\">" + Inertial() +
-              "</link>\n<link name=\"b\">" + Inertial() + "</link>\n"
+              "</link>\n<link name=\"b\">" + Inertial() +
+              "</link>\n"
               "<joint name=\"ja\" type=\"fixed\"><parent link=\"base_link\"/>"
               "<child link=\"a\"/></joint>\n"
               "<joint name=\"jb\" type=\"fixed\"><parent link=\"base_link\"/>"
@@ -136,8 +139,9 @@ TEST(RosUrdf, MeshCollisionNamesTheLinkAndExplainsTheUri) {
             std::string::npos)
       << e;
   EXPECT_NE(e.find("package:// names a file inside a ROS package"), std::string::npos) << e;
-  e = ErrorOf(head + "<collision><geometry><mesh filename=\"file:///home/me/foot.stl\"/>"
-                     "</geometry></collision></link>\n</robot>");
+  e = ErrorOf(head +
+              "<collision><geometry><mesh filename=\"file:///home/me/foot.stl\"/>"
+              "</geometry></collision></link>\n</robot>");
   EXPECT_NE(e.find("file:// names a path on the machine that wrote the URDF"), std::string::npos)
       << e;
   // A mesh in <visual> is fine: visuals are skipped.
@@ -149,21 +153,23 @@ TEST(RosUrdf, MeshCollisionNamesTheLinkAndExplainsTheUri) {
 }
 
 TEST(RosUrdf, XacroMacrosAndMasslessWorldChildrenAreExplained) {
-  std::string e = ErrorOf("<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n"
-                          "<xacro:property name=\"w\" value=\"1\"/>\n</robot>");
+  std::string e = ErrorOf(
+      "<robot name=\"r\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n"
+      "<xacro:property name=\"w\" value=\"1\"/>\n</robot>");
   EXPECT_NE(e.find("ros.urdf:2: <xacro:property"), std::string::npos) << e;
   EXPECT_NE(e.find("expand the file first"), std::string::npos) << e;
-  e = ErrorOf("<robot name=\"r\">\n<link name=\"world\"/>\n<link name=\"frame\"/>\n"
-              "<joint name=\"j\" type=\"fixed\"><parent link=\"world\"/>"
-              "<child link=\"frame\"/></joint>\n</robot>");
+  e = ErrorOf(
+      "<robot name=\"r\">\n<link name=\"world\"/>\n<link name=\"frame\"/>\n"
+      "<joint name=\"j\" type=\"fixed\"><parent link=\"world\"/>"
+      "<child link=\"frame\"/></joint>\n</robot>");
   EXPECT_NE(e.find("ros.urdf:3: <link name=\"frame\">: massless link fixed to the world"),
             std::string::npos)
       << e;
 }
 
 TEST(RosUrdf, ZeroMassPointsAtTheMasslessForm) {
-  const std::string e = ErrorOf("<robot name=\"r\">\n<link name=\"a\">" + Inertial(0) +
-                                "</link>\n</robot>");
+  const std::string e =
+      ErrorOf("<robot name=\"r\">\n<link name=\"a\">" + Inertial(0) + "</link>\n</robot>");
   EXPECT_NE(e.find("mass must be positive (leave out <inertial> for a massless frame"),
             std::string::npos)
       << e;

@@ -77,8 +77,7 @@ TEST(BioloidWorld, BuildsTwentyWeldedBodiesOnTheFloor) {
   EXPECT_NEAR((unwelded->center_of_mass() - w->center_of_mass()).norm(), 0, 1e-12);
   // Welding keeps every link where it was, board frames included.
   for (size_t l = 0; l < w->model().links().size(); ++l) {
-    EXPECT_LT((w->link_pose(l).translation() - unwelded->link_pose(l).translation()).norm(),
-              1e-12);
+    EXPECT_LT((w->link_pose(l).translation() - unwelded->link_pose(l).translation()).norm(), 1e-12);
   }
 }
 
@@ -263,15 +262,17 @@ constexpr double kTurnArmInertia = 4.3e-5 + 0.05 * 0.05 * 0.05;
 TEST(Ax12Servo, TorqueFallsLinearlyWithSpeedAndNeverExceedsNoLoadSpeed) {
   // No friction, and a large rotor so the run-up spans many steps: the joint then carries
   // J = arm + rotor * ratio^2 and the only torque on it is the motor's.
-  const simloid::Setup setup = With({"servo.model=AX12", "servo.friction_nm_per_rad_s=0", "servo.ax12.rotor_inertia_kgm2=1e-6",
-                            "servo.ax12.backlash_rad=0"});
+  const simloid::Setup setup =
+      With({"servo.model=AX12", "servo.friction_nm_per_rad_s=0",
+            "servo.ax12.rotor_inertia_kgm2=1e-6", "servo.ax12.backlash_rad=0"});
   auto w = Make(setup, kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int turn = w->servo_index("turn");
   const double stall = 16.5 * 0.0980665, no_load = (std::numbers::pi / 3) / 0.196;  // 10 V
   const double inertia = kTurnArmInertia + 1e-6 * 254 * 254;
   const double h = setup.simulation().step_seconds();
-  const std::vector<double> v = SpeedsTowards(*w, turn, 2.4, 60);  // 1.6 rad in 0.6 s: before the stop
+  const std::vector<double> v =
+      SpeedsTowards(*w, turn, 2.4, 60);  // 1.6 rad in 0.6 s: before the stop
   double prev = 0;
   bool checked = false;
   for (size_t i = 0; i < v.size(); ++i) {
@@ -295,7 +296,8 @@ TEST(Ax12Servo, LoadedJointDeflectsByTheComplianceSlope) {
   // The lift arm held horizontal: 50 g at 5 cm load it with 0.0245 N·m. A low torque limit
   // (register 200) makes the slope soft enough to measure: full torque 32 units past the
   // one-unit margin, starting from the punch.
-  const simloid::Setup setup = With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0"});
+  const simloid::Setup setup =
+      With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0"});
   auto w = Make(setup, kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int lift = w->servo_index("lift");
@@ -315,8 +317,9 @@ TEST(Ax12Servo, LoadedJointDeflectsByTheComplianceSlope) {
   EXPECT_NEAR(w->present_speed_rad_s(lift), 0, 1e-3);
 
   // Backlash adds half its width to the deflection: the gears engage only past the play.
-  auto loose = Make(With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0.04"}),
-                    kData + "servo_rig.urdf");
+  auto loose =
+      Make(With({"servo.model=AX12", "servo.torque_register=200", "servo.ax12.backlash_rad=0.04"}),
+           kData + "servo_rig.urdf");
   ASSERT_TRUE(loose);
   loose->SetTargets(targets);
   for (int i = 0; i < 300; ++i) loose->Step();
@@ -325,7 +328,8 @@ TEST(Ax12Servo, LoadedJointDeflectsByTheComplianceSlope) {
 
 TEST(Ax12Servo, BacklashIsADeadBandAroundTheTarget) {
   // The unloaded turn arm stops inside the dead band (margin + half the backlash) and stays.
-  auto w = Make(With({"servo.model=AX12", "servo.ax12.backlash_rad=0.1"}), kData + "servo_rig.urdf");
+  auto w =
+      Make(With({"servo.model=AX12", "servo.ax12.backlash_rad=0.1"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(w);
   const int turn = w->servo_index("turn");
   const Trace tr = Drive(*w, turn, 0.5, 300);
@@ -337,11 +341,13 @@ TEST(Ax12Servo, BacklashIsADeadBandAroundTheTarget) {
 }
 
 TEST(Ax12Servo, SupplyVoltageSetsStallTorque) {
-  auto at12 = Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=12"}), kData + "servo_rig.urdf");
-  auto at7 = Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=7"}), kData + "servo_rig.urdf");
+  auto at12 =
+      Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=12"}), kData + "servo_rig.urdf");
+  auto at7 =
+      Make(With({"servo.model=AX12", "servo.ax12.supply_voltage_v=7"}), kData + "servo_rig.urdf");
   ASSERT_TRUE(at12 && at7);
-  EXPECT_NEAR(at12->motor_torque_limit(0), 1.5, 1e-12);                // e-Manual, 12 V
-  EXPECT_NEAR(at7->motor_torque_limit(0), 12.0 * 0.0980665, 1e-12);     // manual, 7 V
+  EXPECT_NEAR(at12->motor_torque_limit(0), 1.5, 1e-12);              // e-Manual, 12 V
+  EXPECT_NEAR(at7->motor_torque_limit(0), 12.0 * 0.0980665, 1e-12);  // manual, 7 V
 }
 
 TEST(Ax12Servo, LimpServoFallsOnItsStop) {
@@ -372,8 +378,8 @@ TEST(Accelerometers, BoardFeelsGravityAlongItsAxis) {
 // A ROS-style description (tests/robot/data): the IMU is a massless frame merged into the
 // torso, turned so that its x axis points up; the merged board must still read +g on x.
 TEST(Accelerometers, MergedMasslessBoardKeepsItsAxes) {
-  auto w = Make(DefaultSetup(), std::string(SIMLOID_SOURCE_DIR) +
-                                    "/tests/robot/data/ros_style_robot.urdf");
+  auto w = Make(DefaultSetup(),
+                std::string(SIMLOID_SOURCE_DIR) + "/tests/robot/data/ros_style_robot.urdf");
   ASSERT_TRUE(w);
   EXPECT_EQ(w->num_bodies(), 3);
   ASSERT_EQ(w->num_accelerometer_boards(), 1);
@@ -422,7 +428,8 @@ TEST(Determinism, SameSetupAndSeedGiveIdenticalBits) {
 TEST(Determinism, QuickStepIsReseededPerWorld) {
   // QuickStep draws from ODE's global generator; the same seed must replay the same bits even
   // after another world has drawn from it in between.
-  const simloid::Setup setup = With({"simulation.solver=QUICKSTEP", "simulation.solver_iterations=20"});
+  const simloid::Setup setup =
+      With({"simulation.solver=QUICKSTEP", "simulation.solver_iterations=20"});
   const auto a = Run500(setup, 7);
   Run500(setup, 8);
   const auto b = Run500(setup, 7);
@@ -472,7 +479,8 @@ TEST(Floor, RoughSeedZeroFollowsTheEpisodeSeed) {
   EXPECT_TRUE(all_same);
   EXPECT_TRUE(any_diff);
   // A fixed rough_seed ignores the episode seed.
-  const simloid::Setup fixed = With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=5"});
+  const simloid::Setup fixed =
+      With({"simulation.floor.type=ROUGH", "simulation.floor.rough_seed=5"});
   auto d = Make(fixed, kBioloid, 11), e = Make(fixed, kBioloid, 12);
   ASSERT_TRUE(d && e);
   EXPECT_EQ(d->floor_boxes()[0].center, e->floor_boxes()[0].center);

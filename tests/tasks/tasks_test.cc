@@ -146,7 +146,7 @@ TEST(TurnTask, AbortsOutsideTheCircleOrOnAFall) {
   auto task = Make("turn");
   task->Begin(At(0, 1, 1));
   EXPECT_FALSE(task->Check(At(1, 1.14, 1.14, 0.2, 1.0)));  // 0.198 m from the start
-  TaskObservation out = At(2, 1.15, 1.15, 0.2, 1.2);  // 0.212 m
+  TaskObservation out = At(2, 1.15, 1.15, 0.2, 1.2);       // 0.212 m
   auto reason = task->Check(out);
   ASSERT_TRUE(reason);
   EXPECT_EQ(*reason, "left_circle");
@@ -175,8 +175,8 @@ TEST(TaskRegistry, UnknownNamesListTheKnownOnes) {
   s.mutable_task()->set_type("backflip");
   auto t = CreateTask(s);
   ASSERT_FALSE(t.ok());
-  for (const char* name : {"backflip", "stand", "forward", "sideways", "turn", "sphere", "rastrigin",
-                           "ellipsoid", "rosenbrock"})
+  for (const char* name : {"backflip", "stand", "forward", "sideways", "turn", "sphere",
+                           "rastrigin", "ellipsoid", "rosenbrock"})
     EXPECT_NE(t.error().message.find(name), std::string::npos) << t.error().message;
   s.mutable_task()->set_type("sphere");
   EXPECT_FALSE(CreateTask(s).ok());  // analytic: no episode

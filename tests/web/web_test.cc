@@ -103,7 +103,9 @@ std::string MakeDatabase(const std::string& name, int runs, uint64_t generations
         EXPECT_TRUE((*s)->InsertIndividual(*id, g, ind).ok());
       }
     }
-    EXPECT_TRUE((*s)->AddEvent(*id, "parameter_change", "from generation 3: evolution.gene_mutation_sigma=0.02").ok());
+    EXPECT_TRUE((*s)->AddEvent(*id, "parameter_change",
+                               "from generation 3: evolution.gene_mutation_sigma=0.02")
+                    .ok());
   }
   EXPECT_TRUE((*s)->Commit().ok());
   return path;
@@ -135,9 +137,11 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
   EXPECT_NE(run.body.find("0 of a budget of 1500"), std::string::npos);
   EXPECT_NE(run.body.find("the run ends at its budget of 1500 evaluations"), std::string::npos);
   EXPECT_EQ(run.body.find("limit 100000 generations"), std::string::npos);
-  EXPECT_NE(run.body.find("id=\"run-error\">w/7: episode &lt;failed&gt;</span>"), std::string::npos);
+  EXPECT_NE(run.body.find("id=\"run-error\">w/7: episode &lt;failed&gt;</span>"),
+            std::string::npos);
   // The run's best is the best generation's (0.1 * 11), not the last one's stored aggregate.
-  EXPECT_NE(run.body.find("<span class=\"mono\">1.100000</span> (the run's best"), std::string::npos);
+  EXPECT_NE(run.body.find("<span class=\"mono\">1.100000</span> (the run's best"),
+            std::string::npos);
   EXPECT_EQ(RunPage(**s, "1", false, ctx, false).body.find("run-error"), std::string::npos);
   EXPECT_EQ(run.body.find("id=\"noisy-best\""), std::string::npos) << "run 2 keeps its worlds";
   EXPECT_NE(RunPage(**s, "3", false, ctx, false).body.find("id=\"noisy-best\">The luckiest draw"),
@@ -148,7 +152,8 @@ TEST(PagesTest, RunsRunAndIndividualFromTheFile) {
 
   Response unknown = RunPage(**s, "nope", false, ctx, false);
   EXPECT_EQ(unknown.status, 404);
-  EXPECT_NE(unknown.body.find("no run named or numbered 'nope'"), std::string::npos) << unknown.body;
+  EXPECT_NE(unknown.body.find("no run named or numbered 'nope'"), std::string::npos)
+      << unknown.body;
   Response missing = IndividualPage(**s, "2", 11, 9, ctx);
   EXPECT_EQ(missing.status, 404);
   EXPECT_NE(missing.body.find("has no individual 9 in generation 11"), std::string::npos);

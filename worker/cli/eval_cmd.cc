@@ -48,8 +48,8 @@ int RunEval(const EvalOptions& o) {
   }
   // By default the episode every generation of a run without randomized episodes meets, so the
   // fitness `evo-ctl best` reports is replayed bit for bit.
-  const uint64_t episode_seed =
-      o.episode_seed.value_or(EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
+  const uint64_t episode_seed = o.episode_seed.value_or(
+      EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
   // setup.evaluation.episodes > 1: the genome's fitness is the aggregate over K worlds, as a
   // run stores it; a trace then shows episode 0.
   std::vector<double> episode_fitness;
@@ -79,7 +79,8 @@ int RunEval(const EvalOptions& o) {
     }
   }
   double steps_per_second = result->wall_seconds > 0 ? result->steps / result->wall_seconds : 0;
-  double real_time_factor = result->wall_seconds > 0 ? result->sim_seconds / result->wall_seconds : 0;
+  double real_time_factor =
+      result->wall_seconds > 0 ? result->sim_seconds / result->wall_seconds : 0;
   if (o.json) {
     Json v = Json::object();
     v["fitness"] = result->fitness;

@@ -38,7 +38,8 @@ int RunExport(const ExportOptions& o) {
   // Keyframes replay a pattern open loop. A steered gait without its gyro loop is another gait:
   // forward-sine-n2-steer with its gains at 0 leaves the line in 19 of the 20 suite worlds.
   if (setup->controller().type() == "sine" && setup->controller().sine().steer_size() > 0)
-    return Fail(o.setup.path + ": controller.sine.steer: a steered gait reads its pelvis gyro "
+    return Fail(o.setup.path +
+                ": controller.sine.steer: a steered gait reads its pelvis gyro "
                 "every step, and keyframes would play it open loop, which is another gait; "
                 "export an open-loop gait (a setup without steer), or drive the steered one "
                 "over `evo-worker serve`");

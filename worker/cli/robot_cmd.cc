@@ -15,12 +15,9 @@ namespace {
 
 const char* ShapeName(sim::Shape::Type t) {
   switch (t) {
-    case sim::Shape::Type::kBox:
-      return "box";
-    case sim::Shape::Type::kCylinder:
-      return "cylinder";
-    case sim::Shape::Type::kSphere:
-      return "sphere";
+    case sim::Shape::Type::kBox: return "box";
+    case sim::Shape::Type::kCylinder: return "cylinder";
+    case sim::Shape::Type::kSphere: return "sphere";
   }
   return "?";
 }

@@ -58,7 +58,8 @@ int RunRobustness(const RobustnessOptions& o) {
   ReplayRecorder replay;
   if (!o.replay_path.empty()) {
     if (o.replay_trial >= o.trials) {
-      std::fprintf(stderr, "error: --replay-trial: expected a trial index below --trials (%u), got %u\n",
+      std::fprintf(stderr,
+                   "error: --replay-trial: expected a trial index below --trials (%u), got %u\n",
                    o.trials, o.replay_trial);
       return 2;
     }
@@ -130,11 +131,12 @@ int RunRobustness(const RobustnessOptions& o) {
   } else {
     std::printf("setup          %s\n", setup->name().c_str());
     std::printf("trials         %u\n", o.trials);
-    std::printf("fitness        mean %.4f  min %.4f  q10 %.4f  q50 %.4f  q90 %.4f  max %.4f\n", mean,
-                sorted.front(), Quantile(sorted, 0.1), Quantile(sorted, 0.5), Quantile(sorted, 0.9),
-                sorted.back());
+    std::printf("fitness        mean %.4f  min %.4f  q10 %.4f  q50 %.4f  q90 %.4f  max %.4f\n",
+                mean, sorted.front(), Quantile(sorted, 0.1), Quantile(sorted, 0.5),
+                Quantile(sorted, 0.9), sorted.back());
     std::printf("without abort  %.0f %%\n", 100 * no_abort);
-    for (const auto& [reason, n] : aborts) std::printf("aborted        %d x %s\n", n, reason.c_str());
+    for (const auto& [reason, n] : aborts)
+      std::printf("aborted        %d x %s\n", n, reason.c_str());
     std::printf("build          %s\n", build::kBuildId);
   }
   return 0;

@@ -34,8 +34,8 @@ int RunServe(ServeOptions& o) {
                  o.idle_timeout_seconds);
     return 2;
   }
-  o.server.idle_timeout = std::chrono::milliseconds(
-      static_cast<long long>(o.idle_timeout_seconds * 1000 + 0.5));
+  o.server.idle_timeout =
+      std::chrono::milliseconds(static_cast<long long>(o.idle_timeout_seconds * 1000 + 0.5));
   auto server = remote::TcpServer::Create(*setup, o.server);
   if (!server) {
     std::fprintf(stderr, "error: %s\n", server.error().message.c_str());

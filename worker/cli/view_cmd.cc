@@ -21,7 +21,8 @@ int RunView(const ViewOptions& o) {
   auto setup = LoadSetupForCommand(o.setup, code);
   if (!setup) return code;
   if (IsAnalyticTask(setup->task().type())) {
-    std::fprintf(stderr, "error: task.type %s has no physics to view\n", setup->task().type().c_str());
+    std::fprintf(stderr, "error: task.type %s has no physics to view\n",
+                 setup->task().type().c_str());
     return 2;
   }
   auto genome = ReadGenomeForSetup(*setup, o.genome_path);
@@ -34,8 +35,8 @@ int RunView(const ViewOptions& o) {
     std::fprintf(stderr, "error: %s: cannot open for writing\n", o.out_path.c_str());
     return 2;
   }
-  const uint64_t seed =
-      o.episode_seed.value_or(EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
+  const uint64_t seed = o.episode_seed.value_or(
+      EpisodeSeed(setup->seed(), setup->evolution().randomize_episodes(), 0));
   ReplayRecorder replay;
   EpisodeOptions options;
   options.replay = &replay;

@@ -106,7 +106,8 @@ int RunWorkerMode(const WorkerModeOptions& in) {
   spdlog::set_pattern("%H:%M:%S.%e %^%l%$ %v");
   WorkerModeOptions options = in;
   if (options.name.empty()) options.name = DefaultName();
-  const uint32_t jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const uint32_t jobs =
+      options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
   if (jobs == 1) return RunOne(options, options.name);
 
   // Supervisor: the children do the work; this process only forwards signals and restarts.

@@ -14,8 +14,8 @@ namespace simloid::cli {
 
 struct WorkerModeOptions {
   std::string endpoint;
-  uint32_t jobs = 0;  // 0 = the machine's cores
-  std::string name;   // default host:pid; children are NAME/1..NAME/N
+  uint32_t jobs = 0;      // 0 = the machine's cores
+  std::string name;       // default host:pid; children are NAME/1..NAME/N
   uint32_t prefetch = 0;  // items queued per process beyond the running one
   // CURVE keys, Z85 (see SessionOptions); empty: plain connection.
   std::string server_public_key, public_key, secret_key;

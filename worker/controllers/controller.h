@@ -24,8 +24,9 @@ struct ControllerInputs {
   bool left_foot_contact = false;
   bool right_foot_contact = false;
   // The pelvis's turn since t = 0 of the episode (before the init phase), counterclockwise
-  // positive, in radians (0 unless the controller reads_heading()): a yaw-rate gyro's readings (with a randomized world's bias and noise)
-  // summed over the physics steps, as a robot's firmware would integrate them from standing.
+  // positive, in radians (0 unless the controller reads_heading()): a yaw-rate gyro's readings
+  // (with a randomized world's bias and noise) summed over the physics steps, as a robot's firmware
+  // would integrate them from standing.
   double heading_rad = 0;
 };
 

@@ -29,19 +29,18 @@ Status ExpectNoGenes(const char* name, std::span<const double> genome) {
 const std::vector<Registration>& Registry() {
   static const std::vector<Registration> registry = {
       {"pose", [](const Setup&, Names) { return std::vector<Gene>{}; },
-       [](const Setup& s, Names n, std::span<const double> g)
-           -> Result<std::unique_ptr<Controller>> {
+       [](const Setup& s, Names n,
+          std::span<const double> g) -> Result<std::unique_ptr<Controller>> {
          if (Status st = ExpectNoGenes("pose", g); !st.ok()) return st.error();
          return CreatePoseController(s.controller().pose(), n);
        }},
       {"keyframe", [](const Setup&, Names) { return std::vector<Gene>{}; },
-       [](const Setup& s, Names n, std::span<const double> g)
-           -> Result<std::unique_ptr<Controller>> {
+       [](const Setup& s, Names n,
+          std::span<const double> g) -> Result<std::unique_ptr<Controller>> {
          if (Status st = ExpectNoGenes("keyframe", g); !st.ok()) return st.error();
          return CreateKeyframeController(s.controller().keyframe(), n);
        }},
-      {"sine",
-       [](const Setup& s, Names n) { return DescribeSineGenome(s.controller().sine(), n); },
+      {"sine", [](const Setup& s, Names n) { return DescribeSineGenome(s.controller().sine(), n); },
        [](const Setup& s, Names n, std::span<const double> g) {
          return CreateSineController(s.controller().sine(), n, g);
        }},
@@ -59,8 +58,7 @@ Result<const Registration*> Find(const std::string& type) {
     if (type == r.name) return &r;
   std::string known;
   for (const std::string& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
-  return MakeError("controller.type: unknown controller '" + type + "', expected one of: " +
-                   known);
+  return MakeError("controller.type: unknown controller '" + type + "', expected one of: " + known);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ std::vector<std::string> ControllerNames();
 // prints them). Controllers without genes (pose, keyframe) return an empty layout. Unknown
 // controller types are an Error that lists the known ones.
 Result<std::vector<Gene>> DescribeGenome(const Setup& setup,
-                                             std::span<const std::string> servo_names);
+                                         std::span<const std::string> servo_names);
 
 // REQUIRES: genome.size() == DescribeGenome(...).size() (else an Error naming both sizes).
 Result<std::unique_ptr<Controller>> CreateController(const Setup& setup,

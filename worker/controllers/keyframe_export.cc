@@ -31,8 +31,9 @@ Result<std::vector<double>> Sample(Controller& controller, size_t num_servos, do
   inputs.servo_positions_rad = previous;
   controller.Compute(inputs, targets);
   for (double v : targets)
-    if (!std::isfinite(v)) return MakeError("controller produced a non-finite target at t = " +
-                                            std::to_string(t) + " s");
+    if (!std::isfinite(v))
+      return MakeError("controller produced a non-finite target at t = " + std::to_string(t) +
+                       " s");
   previous = targets;
   return targets;
 }
@@ -94,7 +95,8 @@ Result<std::pair<double, double>> EstimatePeriod(const ControllerMaker& make, si
     if (a < 0 && b >= 0) crossings.push_back((k - 1 + (-a) / (b - a)) * dt);
   }
   if (crossings.size() < 3)
-    return MakeError("no period found: fewer than 3 oscillations of " + std::to_string(seconds / 2) +
+    return MakeError("no period found: fewer than 3 oscillations of " +
+                     std::to_string(seconds / 2) +
                      " s; record longer (--seconds) or export without --period");
   const double period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
   return std::make_pair(period, crossings.front());
@@ -124,8 +126,8 @@ Result<KeyframeMotion> RecordKeyframes(const ControllerMaker& make,
       // Fine sampling: the controller's own update period, or 1 ms for continuous ones.
       auto probe = make();
       if (!probe.ok()) return probe.error();
-      const double dt = (*probe)->update_period_seconds() > 0 ? (*probe)->update_period_seconds()
-                                                              : 0.001;
+      const double dt =
+          (*probe)->update_period_seconds() > 0 ? (*probe)->update_period_seconds() : 0.001;
       auto estimate = EstimatePeriod(make, num_servos, options.seconds, dt);
       if (!estimate.ok()) return estimate.error();
       period = estimate->first;
@@ -145,12 +147,12 @@ Result<KeyframeMotion> RecordKeyframes(const ControllerMaker& make,
   for (size_t k = 0; k < times.size(); ++k) {
     auto targets = Sample(**controller, num_servos, times[k], previous);
     if (!targets.ok()) return targets.error();
-    motion.keyframes.push_back({KeyframeName(k), Quantized(std::move(targets).value(), options), 0});
+    motion.keyframes.push_back(
+        {KeyframeName(k), Quantized(std::move(targets).value(), options), 0});
   }
   for (size_t k = 0; k + 1 < times.size(); ++k)
     motion.transitions.push_back({static_cast<int>(k), static_cast<int>(k + 1), step, 0});
-  if (loop)
-    motion.transitions.push_back({static_cast<int>(times.size() - 1), 0, step, 0});
+  if (loop) motion.transitions.push_back({static_cast<int>(times.size() - 1), 0, step, 0});
   motion.start = 0;
   return motion;
 }
@@ -227,9 +229,9 @@ Result<MtnFile> FormatMtn(const KeyframeMotion& motion, std::span<const std::str
   const int lead_pages = static_cast<int>((lead.size() + kMtnStepsPerPage - 1) / kMtnStepsPerPage);
   const int loop_pages = static_cast<int>((loop.size() + kMtnStepsPerPage - 1) / kMtnStepsPerPage);
   if (lead_pages + loop_pages > kMtnPages)
-    return MakeError("mtn export: " + std::to_string(lead.size() + loop.size()) +
-                     " steps need " + std::to_string(lead_pages + loop_pages) +
-                     " pages, more than the " + std::to_string(kMtnPages) +
+    return MakeError("mtn export: " + std::to_string(lead.size() + loop.size()) + " steps need " +
+                     std::to_string(lead_pages + loop_pages) + " pages, more than the " +
+                     std::to_string(kMtnPages) +
                      " a motion file holds; export fewer seconds or a lower --hz");
   file.pages_used = lead_pages + loop_pages;
   file.steps = static_cast<int>(lead.size() + loop.size());

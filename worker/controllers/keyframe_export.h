@@ -22,9 +22,9 @@ namespace simloid {
 using ControllerMaker = std::function<Result<std::unique_ptr<Controller>>()>;
 
 struct RecordOptions {
-  double hz = 10;        // keyframes per second (§5.2: 10 Hz)
-  double seconds = 25;   // span recorded without `period`; with it, the span searched for one
-  bool period = false;   // extract one full-step period as a loop
+  double hz = 10;       // keyframes per second (§5.2: 10 Hz)
+  double seconds = 25;  // span recorded without `period`; with it, the span searched for one
+  bool period = false;  // extract one full-step period as a loop
   // Full-step period when known (sine: 1/f); otherwise estimated from the trajectory.
   std::optional<double> period_seconds;
   // Per servo [lower, upper] joint stops to clip targets to before quantizing; empty = none.

@@ -67,10 +67,14 @@ Result<KeyframeMotion> ParseKeyframes(const std::string& text, const std::string
 
     if (directive == "units") {
       if (tok.size() != 2) return MakeError(where + "expected 'units rad|deg|ax12'");
-      if (tok[1] == "rad") units = KeyframeUnits::kRadians;
-      else if (tok[1] == "deg") units = KeyframeUnits::kDegrees;
-      else if (tok[1] == "ax12") units = KeyframeUnits::kAx12;
-      else return MakeError(where + "unknown units '" + tok[1] + "', expected rad, deg or ax12");
+      if (tok[1] == "rad")
+        units = KeyframeUnits::kRadians;
+      else if (tok[1] == "deg")
+        units = KeyframeUnits::kDegrees;
+      else if (tok[1] == "ax12")
+        units = KeyframeUnits::kAx12;
+      else
+        return MakeError(where + "unknown units '" + tok[1] + "', expected rad, deg or ax12");
     } else if (directive == "servos") {
       if (motion.servos_line != 0)
         return MakeError(where + "second 'servos' line (the first is on line " +
@@ -118,8 +122,7 @@ Result<KeyframeMotion> ParseKeyframes(const std::string& text, const std::string
       index_of[name] = static_cast<int>(motion.keyframes.size());
       motion.keyframes.push_back(std::move(kf));
     } else if (directive == "transition") {
-      if (tok.size() != 4)
-        return MakeError(where + "expected 'transition FROM TO SECONDS'");
+      if (tok.size() != 4) return MakeError(where + "expected 'transition FROM TO SECONDS'");
       double seconds = 0;
       if (!ParseNumber(tok[3], &seconds) || !(seconds > 0))
         return MakeError(where + "transition duration: expected seconds > 0, got '" + tok[3] + "'");
@@ -192,9 +195,12 @@ std::string FormatKeyframes(const KeyframeMotion& motion, KeyframeUnits units,
     out << "keyframe " << kf.name;
     for (double a : kf.angles_rad) {
       out << ' ';
-      if (units == KeyframeUnits::kRadians) out << FormatNumber(a);
-      else if (units == KeyframeUnits::kDegrees) out << FormatNumber(a * 180.0 / std::numbers::pi);
-      else out << AngleToAx12Units(a);
+      if (units == KeyframeUnits::kRadians)
+        out << FormatNumber(a);
+      else if (units == KeyframeUnits::kDegrees)
+        out << FormatNumber(a * 180.0 / std::numbers::pi);
+      else
+        out << AngleToAx12Units(a);
     }
     out << '\n';
   }
@@ -206,8 +212,8 @@ std::string FormatKeyframes(const KeyframeMotion& motion, KeyframeUnits units,
   return out.str();
 }
 
-Status WriteKeyframeFile(const std::string& path, const KeyframeMotion& motion,
-                         KeyframeUnits units, const std::string& comment) {
+Status WriteKeyframeFile(const std::string& path, const KeyframeMotion& motion, KeyframeUnits units,
+                         const std::string& comment) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return MakeError(path + ": cannot write keyframe file");
   out << FormatKeyframes(motion, units, comment);

@@ -55,8 +55,8 @@ Result<KeyframeMotion> ReadKeyframeFile(const std::string& path);
 // The file text; values in `units` (kAx12 rounds to whole units, the others round-trip exactly).
 std::string FormatKeyframes(const KeyframeMotion& motion, KeyframeUnits units,
                             const std::string& comment = "");
-Status WriteKeyframeFile(const std::string& path, const KeyframeMotion& motion,
-                         KeyframeUnits units, const std::string& comment = "");
+Status WriteKeyframeFile(const std::string& path, const KeyframeMotion& motion, KeyframeUnits units,
+                         const std::string& comment = "");
 
 // The keyframes visited from `start` by following transitions. When the walk returns to a
 // keyframe already visited, *cycle_start is that keyframe's position in the returned path and

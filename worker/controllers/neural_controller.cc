@@ -69,8 +69,7 @@ class NeuralController : public Controller {
         input = impulse_pending_ ? 1.0 : 0.0;
         impulse_pending_ = false;
         break;
-      default:
-        break;
+      default: break;
     }
     const double t1 = std::tanh(a1_), t2 = std::tanh(a2_);
     const double next1 = w_[0] * t1 + w_[1] * t2 + params_.coupling_weight() * input;
@@ -94,7 +93,7 @@ class NeuralController : public Controller {
 }  // namespace
 
 std::vector<Gene> DescribeNeuralGenome(const NeuralParams& params,
-                                           std::span<const std::string> servo_names) {
+                                       std::span<const std::string> servo_names) {
   std::vector<Gene> genes;
   const char* const names[4] = {"osc.w11", "osc.w12", "osc.w21", "osc.w22"};
   for (int i = 0; i < 4; ++i)

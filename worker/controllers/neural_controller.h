@@ -33,7 +33,7 @@
 namespace simloid {
 
 std::vector<Gene> DescribeNeuralGenome(const NeuralParams& params,
-                                           std::span<const std::string> servo_names);
+                                       std::span<const std::string> servo_names);
 
 Result<std::unique_ptr<Controller>> CreateNeuralController(const NeuralParams& params,
                                                            std::span<const std::string> servo_names,

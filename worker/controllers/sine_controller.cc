@@ -115,7 +115,7 @@ double SineFrequencyHz(const SineParams& params, double gene) {
 }
 
 std::vector<Gene> DescribeSineGenome(const SineParams& params,
-                                         std::span<const std::string> servo_names) {
+                                     std::span<const std::string> servo_names) {
   std::vector<Gene> genes;
   genes.push_back({"frequency", -kPi, kPi, 0.0});
   for (const JointFunction& f : GroupServos(servo_names, params.symmetric())) {
@@ -149,9 +149,8 @@ Result<std::vector<JointFunction>> SteeredFunctions(const SineParams& params,
                        std::string(params.symmetric() ? "symmetric " : "") +
                        "controller (expected one of: " + known + ")");
     }
-    if (std::find_if(steered.begin(), steered.end(), [&](const JointFunction& f) {
-          return f.name == name;
-        }) != steered.end())
+    if (std::find_if(steered.begin(), steered.end(),
+                     [&](const JointFunction& f) { return f.name == name; }) != steered.end())
       return MakeError("controller.sine.steer: '" + name + "' is named twice");
     steered.push_back(*it);
   }
@@ -195,11 +194,11 @@ Result<std::unique_ptr<Controller>> CreateSineController(const SineParams& param
     const double* g = &genome[pattern + 3 * i];
     steering.push_back({(*steered)[i], g[0], g[1], g[2]});
   }
-  return std::unique_ptr<Controller>(new SineController(
-      std::move(functions), static_cast<int>(params.harmonics()),
-      params.symmetric() && params.half_period_mirror(), params.ramp_seconds(),
-      params.start_phase(), SineFrequencyHz(params, genome[0]),
-      genome.subspan(1, pattern - 1), std::move(steering), servo_names.size()));
+  return std::unique_ptr<Controller>(
+      new SineController(std::move(functions), static_cast<int>(params.harmonics()),
+                         params.symmetric() && params.half_period_mirror(), params.ramp_seconds(),
+                         params.start_phase(), SineFrequencyHz(params, genome[0]),
+                         genome.subspan(1, pattern - 1), std::move(steering), servo_names.size()));
 }
 
 Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t from_harmonics,
@@ -231,8 +230,8 @@ Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t fr
     if (!genome.empty() && functions > 0 && (genome.size() - 1) % functions == 0 &&
         stride % 2 == 1 && (stride - 1) / 2 <= to_harmonics) {
       message += " (" + std::to_string(genome.size()) + " genes are " +
-                 std::to_string((stride - 1) / 2) + " harmonics: set from_harmonics: " +
-                 std::to_string((stride - 1) / 2) + ")";
+                 std::to_string((stride - 1) / 2) +
+                 " harmonics: set from_harmonics: " + std::to_string((stride - 1) / 2) + ")";
     }
     return MakeError(message);
   }
@@ -243,7 +242,8 @@ Result<std::vector<double>> LiftSineGenome(const SineParams& params, uint32_t fr
     std::copy_n(genome.begin() + 1 + f * from_stride, from_stride,
                 lifted.begin() + 1 + f * to_stride);
   }
-  lifted.insert(lifted.end(), genome.end() - static_cast<std::ptrdiff_t>(steer_genes), genome.end());
+  lifted.insert(lifted.end(), genome.end() - static_cast<std::ptrdiff_t>(steer_genes),
+                genome.end());
   return lifted;
 }
 

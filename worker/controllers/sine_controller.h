@@ -15,8 +15,9 @@
 // is exactly right(t) - a0 = -(left(t) - a0). For N >= 2 it is NOT a half-period shift, because a
 // half period shifts the n-th harmonic's phase by n*pi, not pi (the thesis's motivation and its
 // eq. 4.6 differ there; this follows the equation). `half_period_mirror: true` follows the
-// motivation instead: b_kn = b_jn + n*pi, right(t) = left(t + T/2) for every N. Sizes: 1 + F * (1 + 2N) with F = 19 full or
-// 10 symmetric for the Bioloid: 31/51/71 symmetric for N = 1/2/3 (table A.1).
+// motivation instead: b_kn = b_jn + n*pi, right(t) = left(t + T/2) for every N. Sizes: 1 + F * (1 +
+// 2N) with F = 19 full or 10 symmetric for the Bioloid: 31/51/71 symmetric for N = 1/2/3 (table
+// A.1).
 #include <memory>
 #include <span>
 #include <string>
@@ -29,7 +30,7 @@
 namespace simloid {
 
 std::vector<Gene> DescribeSineGenome(const SineParams& params,
-                                         std::span<const std::string> servo_names);
+                                     std::span<const std::string> servo_names);
 
 // Every name in params.steer() is a joint function of this grouping, each named once; the
 // error names the field, the culprit and the functions there are.

@@ -77,8 +77,9 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   if (!model) return model.error();
   r->model_ = *model;
   // Randomized worlds (setup.randomization): this episode's draw, a function of its seed.
-  sim::WorldDraw draw = sim::DrawWorld(setup, episode_seed, static_cast<int>(r->model_->servos().size()),
-                                       static_cast<int>(r->model_->links().size()));
+  sim::WorldDraw draw =
+      sim::DrawWorld(setup, episode_seed, static_cast<int>(r->model_->servos().size()),
+                     static_cast<int>(r->model_->links().size()));
   r->setup_ = draw.setup;
   auto world = sim::World::Create(draw.setup, r->model_, episode_seed, draw.variation);
   if (!world) return world.error();
@@ -163,7 +164,8 @@ const ControllerInputs& EpisodeRunner::controller_inputs() {
   const auto acc = world_->accelerometers();
   accel_.assign(acc.begin(), acc.end());
   if (noise_.accelerometer_sigma > 0)
-    for (double& a : accel_) a = std::clamp(a + noise_.accelerometer_sigma * noise.Normal(), -1.0, 1.0);
+    for (double& a : accel_)
+      a = std::clamp(a + noise_.accelerometer_sigma * noise.Normal(), -1.0, 1.0);
   inputs_.accelerometers = accel_;
   inputs_.left_foot_contact = world_->left_foot_contact();
   inputs_.right_foot_contact = world_->right_foot_contact();
@@ -176,8 +178,8 @@ const ControllerInputs& EpisodeRunner::controller_inputs() {
 // that reads them: an open-loop gait's physics step does no gyro work. Noise has a stream
 // of its own per step (index 1), so it shifts no readout-noise draw.
 void EpisodeRunner::IntegrateGyro() {
-  double rate = world_->hip_angular_velocity().dot(world_->hip_rotation().col(2)) +
-                noise_.gyro_bias_rad_s;
+  double rate =
+      world_->hip_angular_velocity().dot(world_->hip_rotation().col(2)) + noise_.gyro_bias_rad_s;
   if (noise_.gyro_sigma_rad_s > 0)
     rate += noise_.gyro_sigma_rad_s *
             Rng(DeriveSeed(noise_.seed, step_, 1, kSeedPurposeSensorNoise)).Normal();
@@ -277,8 +279,9 @@ EpisodeResult EpisodeRunner::result() const {
   r.torque_saturation = servo_steps_ ? static_cast<double>(saturated_steps_) / servo_steps_ : 0;
   const Eigen::Vector3d feet = world_->feet_midpoint() - start_feet_;
   const double distance = std::hypot(feet.x(), feet.y());
-  r.cost_of_transport = distance >= 1e-3 && weight_n_ > 0 ? energy_ / (weight_n_ * distance)
-                                                          : std::numeric_limits<double>::quiet_NaN();
+  r.cost_of_transport = distance >= 1e-3 && weight_n_ > 0
+                            ? energy_ / (weight_n_ * distance)
+                            : std::numeric_limits<double>::quiet_NaN();
   r.fitness = energy_penalty_ > 0 ? fitness_ - energy_penalty_ * energy_ : fitness_;
   if (weight_aborted_by_time_ && aborted_ && r.fitness > 0 && total_steps_ > 0) {
     r.fitness *= std::min(1.0, static_cast<double>(step_) / static_cast<double>(total_steps_));
@@ -293,7 +296,8 @@ EpisodeResult EpisodeRunner::result() const {
 
 void EpisodeRunner::WriteTraceHeader(std::ostream& out) const {
   out << "t";
-  for (const auto& name : world_->servo_names()) out << ',' << name << ".target," << name << ".angle";
+  for (const auto& name : world_->servo_names())
+    out << ',' << name << ".target," << name << ".angle";
   out << ",hip_x,hip_y,hip_z,hip_yaw,feet_x,feet_y";
   auto acc = world_->accelerometers();
   for (size_t i = 0; i < acc.size(); ++i) out << ",accel" << i / 2 << (i % 2 ? ".y" : ".x");
@@ -375,11 +379,11 @@ uint64_t EvaluationEpisodeSeed(uint64_t episode_seed, uint32_t k) {
 double AggregateFitness(const Evaluation& evaluation, std::vector<double> fitness) {
   if (fitness.empty()) return 0;
   switch (evaluation.aggregate()) {
-    case Evaluation::MIN:
-      return *std::min_element(fitness.begin(), fitness.end());
+    case Evaluation::MIN: return *std::min_element(fitness.begin(), fitness.end());
     case Evaluation::QUANTILE: {
       std::sort(fitness.begin(), fitness.end());
-      const double pos = std::clamp(evaluation.quantile(), 0.0, 1.0) * static_cast<double>(fitness.size() - 1);
+      const double pos =
+          std::clamp(evaluation.quantile(), 0.0, 1.0) * static_cast<double>(fitness.size() - 1);
       const size_t lo = static_cast<size_t>(std::floor(pos));
       const size_t hi = std::min(lo + 1, fitness.size() - 1);
       return fitness[lo] + (pos - static_cast<double>(lo)) * (fitness[hi] - fitness[lo]);

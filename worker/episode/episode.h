@@ -15,10 +15,10 @@ namespace simloid {
 
 struct EpisodeResult {
   double fitness = 0;
-  double sim_seconds = 0;      // simulated time including the init phase
-  uint64_t steps = 0;          // physics steps including the init phase
+  double sim_seconds = 0;  // simulated time including the init phase
+  uint64_t steps = 0;      // physics steps including the init phase
   bool aborted = false;
-  std::string abort_reason;    // "", "fell", "off_line", "left_circle", "unstable", "wall_limit"
+  std::string abort_reason;  // "", "fell", "off_line", "left_circle", "unstable", "wall_limit"
   double wall_seconds = 0;
   // What the episode cost (issue 7), over all servos and physics steps, init phase included:
   // the highest mechanical power one servo gave (tau * omega, W), the mechanical work of all
@@ -29,7 +29,7 @@ struct EpisodeResult {
   double energy_j = 0;
   double cost_of_transport = 0;
   double torque_saturation = 0;
-  double task_fitness = 0;     // the task's score before task.energy_penalty_per_j
+  double task_fitness = 0;  // the task's score before task.energy_penalty_per_j
 };
 
 class ReplayRecorder;

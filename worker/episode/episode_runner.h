@@ -102,7 +102,7 @@ class EpisodeRunner {
   std::vector<double> init_offset_;
   std::vector<double> accel_;  // this step's readouts, noise included
   sim::SensorNoise noise_;
-  double heading_rad_ = 0;     // the gyro's integral since t = 0 (ControllerInputs::heading_rad)
+  double heading_rad_ = 0;       // the gyro's integral since t = 0 (ControllerInputs::heading_rad)
   bool integrate_gyro_ = false;  // the controller reads_heading()
   void IntegrateGyro();
   std::vector<std::vector<double>> in_flight_;

@@ -70,15 +70,11 @@ void WriteFlags(std::ostream& out, const std::vector<int8_t>& flags) {
 std::string ShapeJson(const sim::Shape& s) {
   std::string j = "{";
   switch (s.type) {
-    case sim::Shape::Type::kBox:
-      j += "\"type\":\"box\",\"size\":" + Vec(s.size);
-      break;
+    case sim::Shape::Type::kBox: j += "\"type\":\"box\",\"size\":" + Vec(s.size); break;
     case sim::Shape::Type::kCylinder:
       j += "\"type\":\"cylinder\",\"radius\":" + Num(s.radius) + ",\"length\":" + Num(s.length);
       break;
-    case sim::Shape::Type::kSphere:
-      j += "\"type\":\"sphere\",\"radius\":" + Num(s.radius);
-      break;
+    case sim::Shape::Type::kSphere: j += "\"type\":\"sphere\",\"radius\":" + Num(s.radius); break;
   }
   j += ",\"pos\":" + Vec(s.origin.translation());
   j += ",\"quat\":" + Quat(Eigen::Quaterniond(s.origin.rotation()));

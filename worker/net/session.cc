@@ -58,9 +58,9 @@ struct Session::State {
   };
   std::mutex mu;
   std::condition_variable cv;
-  std::deque<Held> inbox;                                  // GUARDED_BY(mu)
-  std::deque<std::pair<JobResult, uint64_t>> outbox;       // GUARDED_BY(mu), with epoch
-  std::optional<Held> running;                             // GUARDED_BY(mu)
+  std::deque<Held> inbox;                             // GUARDED_BY(mu)
+  std::deque<std::pair<JobResult, uint64_t>> outbox;  // GUARDED_BY(mu), with epoch
+  std::optional<Held> running;                        // GUARDED_BY(mu)
   bool closing = false;    // Next() returns nullopt from now on; GUARDED_BY(mu)
   bool eval_done = false;  // the caller has left the loop; GUARDED_BY(mu)
 };
@@ -121,8 +121,7 @@ std::optional<Job> Session::Next(std::optional<JobResult>& result) {
 class Session::Link {
  public:
   explicit Link(Session& session)
-      : session_(session), s_(*session.state_), options_(session.options_),
-        who_(options_.name) {}
+      : session_(session), s_(*session.state_), options_(session.options_), who_(options_.name) {}
 
   // Until the session has stopped (or std::_Exit on an abandoned episode).
   void Run();
@@ -174,8 +173,8 @@ class Session::Link {
   zmq::context_t ctx_{1};
   std::unique_ptr<zmq::socket_t> sock_;
   std::map<std::string, std::shared_ptr<const Setup>> setups_;  // by hash
-  std::map<std::string, std::vector<Waiting>> waiting_;           // by setup hash
-  std::map<std::string, Clock::time_point> asked_;                // setup requests in flight
+  std::map<std::string, std::vector<Waiting>> waiting_;         // by setup hash
+  std::map<std::string, Clock::time_point> asked_;              // setup requests in flight
   std::deque<Unacked> unacked_;
   uint64_t epoch_ = 0;  // bumped by every Hello
   milliseconds backoff_ = kReconnectInitial;
@@ -248,9 +247,8 @@ void Session::Link::SendHello() {
   h->set_pid(static_cast<uint32_t>(getpid()));
   h->set_cores(std::thread::hardware_concurrency());
   h->set_build_id(options_.build_id);
-  h->set_credit(stopping || held >= options_.capacity
-                    ? 0
-                    : static_cast<uint32_t>(options_.capacity - held));
+  h->set_credit(
+      stopping || held >= options_.capacity ? 0 : static_cast<uint32_t>(options_.capacity - held));
   Send(e);
 }
 
@@ -452,8 +450,8 @@ void Session::Link::OnAck(const wire::Ack& ack) {
 }
 
 void Session::Link::OnReject(const wire::Reject& reject) {
-  spdlog::error("{}: master rejected us: {} (master protocol {}, ours {})", who_,
-                reject.reason(), reject.master_version(), kProtocolVersion);
+  spdlog::error("{}: master rejected us: {} (master protocol {}, ours {})", who_, reject.reason(),
+                reject.master_version(), kProtocolVersion);
   backoff_ = kReconnectMax;
   last_heard_ = Clock::now() - kLiveness - milliseconds(1);  // reconnect, slowly
 }

@@ -41,7 +41,7 @@ struct JobResult {
   uint64_t steps = 0;
   double sim_seconds = 0;
   double wall_seconds = 0;
-  std::string error;  // the episode could not run at all
+  std::string error;                    // the episode could not run at all
   std::vector<double> episode_fitness;  // setup.evaluation.episodes > 1: each, in k order
 };
 

@@ -43,10 +43,9 @@ struct SensorName {
   const char* name;
   Sensor bit;
 };
-constexpr SensorName kSensorNames[] = {{"pos", kPos},     {"speed", kSpeed}, {"load", kLoad},
-                                       {"acc", kAcc},     {"feet", kFeet},   {"angle", kAngle},
-                                       {"hip", kHip},     {"heading", kHeading},
-                                       {"gyro", kGyro}};
+constexpr SensorName kSensorNames[] = {{"pos", kPos}, {"speed", kSpeed},     {"load", kLoad},
+                                       {"acc", kAcc}, {"feet", kFeet},       {"angle", kAngle},
+                                       {"hip", kHip}, {"heading", kHeading}, {"gyro", kGyro}};
 
 constexpr const char* kCommands =
     "help info setup reset targets goals torque speed sensors privileged period fitness done quit";
@@ -194,8 +193,7 @@ Result<std::shared_ptr<const RobotInfo>> DescribeRobot(const Setup& setup) {
   info->step_seconds = setup.simulation().step_seconds();
   const double steps = std::ceil(kBusPeriodSeconds / info->step_seconds - 1e-9);
   info->default_period_seconds = std::max(1.0, steps) * info->step_seconds;
-  info->default_episode_seed =
-      EpisodeSeed(setup.seed(), setup.evolution().randomize_episodes(), 0);
+  info->default_episode_seed = EpisodeSeed(setup.seed(), setup.evolution().randomize_episodes(), 0);
   google::protobuf::util::JsonPrintOptions json;
   json.always_print_primitive_fields = true;
   json.preserve_proto_field_names = true;
@@ -222,14 +220,10 @@ struct RemoteSession::Impl {
   std::string StateName() const { return StateName(runner ? runner->result() : EpisodeResult{}); }
   std::string StateName(const EpisodeResult& r) const {
     switch (state) {
-      case State::kNone:
-        return "none";
-      case State::kStart:
-        return "start";
-      case State::kRun:
-        return "run";
-      case State::kOver:
-        return r.aborted ? "aborted" : "done";
+      case State::kNone: return "none";
+      case State::kStart: return "start";
+      case State::kRun: return "run";
+      case State::kOver: return r.aborted ? "aborted" : "done";
     }
     return "none";
   }
@@ -259,7 +253,8 @@ struct RemoteSession::Impl {
     out.reserve(1024);
     AppendState(out);
     if (sensors & kPos) {
-      AppendList<int>(out, "pos", n, [&](int i) { return sim::RadToAx12Units(in.servo_positions_rad[i]); });
+      AppendList<int>(out, "pos", n,
+                      [&](int i) { return sim::RadToAx12Units(in.servo_positions_rad[i]); });
     }
     if (sensors & kSpeed) {
       AppendList<int>(out, "speed", n, [&](int i) {
@@ -268,7 +263,8 @@ struct RemoteSession::Impl {
       });
     }
     if (sensors & kLoad) {
-      AppendList<int>(out, "load", n, [&](int i) { return std::lround(w.present_load(i) * kRegisterMax); });
+      AppendList<int>(out, "load", n,
+                      [&](int i) { return std::lround(w.present_load(i) * kRegisterMax); });
     }
     if (sensors & kAcc) {
       const auto acc = in.accelerometers;
@@ -279,7 +275,8 @@ struct RemoteSession::Impl {
         return static_cast<long>(i == 0 ? in.left_foot_contact : in.right_foot_contact);
       });
     }
-    if (sensors & kAngle) AppendList<double>(out, "angle", n, [&](int i) { return w.angle_rad(i); });
+    if (sensors & kAngle)
+      AppendList<double>(out, "angle", n, [&](int i) { return w.angle_rad(i); });
     if (sensors & kHip) {
       const Eigen::Vector3d hip = w.hip_position();
       AppendList<double>(out, "hip", 3, [&](int i) { return hip[i]; });
@@ -327,7 +324,8 @@ struct RemoteSession::Impl {
   std::string Registers(std::string_view command, const std::vector<std::string_view>& t,
                         size_t count, int& servo, std::vector<int>& values) const {
     const std::string usage = std::string(command) + ": expected " + std::string(command) +
-                              " <servo|all>" + (count == 2 ? " <max_torque> <torque_limit>" : " <units>");
+                              " <servo|all>" +
+                              (count == 2 ? " <max_torque> <torque_limit>" : " <units>");
     if (t.size() != count + 2) return Err(usage);
     servo = ServoOf(t[1]);
     if (servo == -2) {
@@ -350,8 +348,9 @@ struct RemoteSession::Impl {
     const char* name = units ? "goals" : "targets";
     const int n = num_servos();
     if (static_cast<int>(t.size()) - 1 != n) {
-      return Err(std::string(name) + ": expected " + std::to_string(n) + " values (one per servo), got " +
-                 std::to_string(t.size() - 1) + "; nothing changed");
+      return Err(std::string(name) + ": expected " + std::to_string(n) +
+                 " values (one per servo), got " + std::to_string(t.size() - 1) +
+                 "; nothing changed");
     }
     scratch.resize(n);
     int clipped = 0;
@@ -409,7 +408,8 @@ struct RemoteSession::Impl {
   std::string Done(const std::vector<std::string_view>& t) {
     if (t.size() != 1) return Err("done: takes no arguments");
     if (auto e = NeedEpisode("done"); !e.empty()) return e;
-    if (state == State::kOver) return Err("done: episode over (state=" + StateName() + "): send reset");
+    if (state == State::kOver)
+      return Err("done: episode over (state=" + StateName() + "): send reset");
     if (state == State::kStart) {
       runner->Start();
       Advance();
@@ -451,14 +451,15 @@ struct RemoteSession::Impl {
   }
 
   std::string Privileged(const std::vector<std::string_view>& t) {
-    if (t.size() != 2 || (t[1] != "on" && t[1] != "off")) return Err("privileged: expected privileged on|off");
+    if (t.size() != 2 || (t[1] != "on" && t[1] != "off"))
+      return Err("privileged: expected privileged on|off");
     privileged = t[1] == "on";
     if (!privileged) {
       sensors &= ~kPrivilegedSensors;
       period = std::max(period, robot->default_period_seconds);
     }
-    return Ok("privileged=" + std::string(privileged ? "1" : "0") + " sensors=" + SensorList(sensors) +
-              " period=" + PeriodText());
+    return Ok("privileged=" + std::string(privileged ? "1" : "0") +
+              " sensors=" + SensorList(sensors) + " period=" + PeriodText());
   }
 
   std::string PeriodText() const {
@@ -584,7 +585,8 @@ bool RemoteSession::Handle(std::string_view line, std::string& out) {
   } else if (c == "info") {
     out += t.size() == 1 ? im.Info() : Err("info: takes no arguments");
   } else if (c == "setup") {
-    out += t.size() == 1 ? "setup " + im.robot->setup_json + "\n" : Err("setup: takes no arguments");
+    out +=
+        t.size() == 1 ? "setup " + im.robot->setup_json + "\n" : Err("setup: takes no arguments");
   } else if (c == "help") {
     out += Ok(std::string("commands: ") + kCommands + " (docs/tcp-control.md)");
   } else if (c == "quit") {

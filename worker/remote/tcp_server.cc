@@ -62,15 +62,15 @@ struct TcpServer::Impl {
     int fd = -1;
     std::string peer;
     std::string in;
-    size_t in_pos = 0;       // start of the first unprocessed byte
-    size_t scanned = 0;      // bytes after in_pos known to hold no '\n'
+    size_t in_pos = 0;   // start of the first unprocessed byte
+    size_t scanned = 0;  // bytes after in_pos known to hold no '\n'
     std::string out;
     size_t out_sent = 0;
     std::unique_ptr<RemoteSession> session;
     Clock::time_point last_input;
-    bool closing = false;    // close once `out` is sent
-    bool dead = false;       // close now
-    std::string why;         // for the log
+    bool closing = false;  // close once `out` is sent
+    bool dead = false;     // close now
+    std::string why;       // for the log
   };
 
   ServerOptions options;
@@ -153,7 +153,8 @@ struct TcpServer::Impl {
         return;
       }
       if (errno == EINTR) continue;
-      if (errno != EAGAIN && errno != EWOULDBLOCK) Drop(c, std::string("recv: ") + std::strerror(errno));
+      if (errno != EAGAIN && errno != EWOULDBLOCK)
+        Drop(c, std::string("recv: ") + std::strerror(errno));
       return;
     }
   }
@@ -193,7 +194,8 @@ struct TcpServer::Impl {
 
   void Flush(Conn& c) {
     while (!c.dead && c.out_sent < c.out.size()) {
-      const ssize_t n = send(c.fd, c.out.data() + c.out_sent, c.out.size() - c.out_sent, MSG_NOSIGNAL);
+      const ssize_t n =
+          send(c.fd, c.out.data() + c.out_sent, c.out.size() - c.out_sent, MSG_NOSIGNAL);
       if (n > 0) {
         c.out_sent += static_cast<size_t>(n);
         continue;
@@ -287,7 +289,8 @@ struct TcpServer::Impl {
           continue;
         }
         close(it->fd);
-        spdlog::info("serve: {}: session closed: {} ({} left)", it->peer, it->why, conns.size() - 1);
+        spdlog::info("serve: {}: session closed: {} ({} left)", it->peer, it->why,
+                     conns.size() - 1);
         it = conns.erase(it);
         session_count->store(static_cast<int>(conns.size()));
       }
@@ -295,7 +298,8 @@ struct TcpServer::Impl {
   }
 };
 
-Result<std::unique_ptr<TcpServer>> TcpServer::Create(const Setup& setup, const ServerOptions& options) {
+Result<std::unique_ptr<TcpServer>> TcpServer::Create(const Setup& setup,
+                                                     const ServerOptions& options) {
   if (options.max_sessions < 1) return MakeError("--max-sessions: must be at least 1");
   if (options.idle_timeout.count() <= 0) return MakeError("--idle-timeout: must be positive");
   auto robot = DescribeRobot(setup);
@@ -308,7 +312,8 @@ Result<std::unique_ptr<TcpServer>> TcpServer::Create(const Setup& setup, const S
   }
   std::string host = listen.substr(0, colon);
   const std::string port = listen.substr(colon + 1);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
@@ -326,7 +331,8 @@ Result<std::unique_ptr<TcpServer>> TcpServer::Create(const Setup& setup, const S
   im.session_count = &server->sessions_;
   std::string last_error = "no address";
   for (addrinfo* a = found; a != nullptr && im.listen_fd < 0; a = a->ai_next) {
-    const int fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
+    const int fd =
+        socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
     if (fd < 0) {
       last_error = std::strerror(errno);
       continue;
@@ -347,7 +353,7 @@ Result<std::unique_ptr<TcpServer>> TcpServer::Create(const Setup& setup, const S
   getsockname(im.listen_fd, reinterpret_cast<sockaddr*>(&bound), &len);
   im.address = PeerName(bound);
   im.port = bound.ss_family == AF_INET6 ? ntohs(reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port)
-                                         : ntohs(reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
+                                        : ntohs(reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
   int pipe_fds[2];
   if (pipe2(pipe_fds, O_NONBLOCK | O_CLOEXEC) != 0) {
     return MakeError(std::string("serve: pipe: ") + std::strerror(errno));

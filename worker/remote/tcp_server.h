@@ -30,7 +30,8 @@ struct ServerOptions {
 class TcpServer {
  public:
   // Checks the setup (DescribeRobot) and binds. An Error names the setup field or the address.
-  static Result<std::unique_ptr<TcpServer>> Create(const Setup& setup, const ServerOptions& options);
+  static Result<std::unique_ptr<TcpServer>> Create(const Setup& setup,
+                                                   const ServerOptions& options);
   ~TcpServer();
   TcpServer(const TcpServer&) = delete;
   TcpServer& operator=(const TcpServer&) = delete;

@@ -10,8 +10,8 @@
 #include <optional>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
 #include <tinyxml2.h>
+#include <Eigen/Eigenvalues>
 
 namespace simloid::sim {
 namespace {
@@ -72,8 +72,7 @@ Result<Eigen::Vector3d> VectorAttr(const ErrorSite& site, const XMLElement* e, c
   if (!text) return fallback;
   double v[3];
   if (!ParseNumbers(text, 3, v)) {
-    return site.At(e, std::string("attribute ") + attr + "=\"" + text +
-                          "\" is not three numbers");
+    return site.At(e, std::string("attribute ") + attr + "=\"" + text + "\" is not three numbers");
   }
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
@@ -184,8 +183,8 @@ Result<Shape> ParseCollision(const ErrorSite& site, const XMLElement* col,
                           "); replace the <collision> by boxes, cylinders or spheres around the "
                           "part (its <visual> may keep the mesh)");
   } else {
-    return site.At(s, "link \"" + link +
-                          "\": unsupported geometry (only box, cylinder and sphere collide)");
+    return site.At(
+        s, "link \"" + link + "\": unsupported geometry (only box, cylinder and sphere collide)");
   }
   return shape;
 }
@@ -199,8 +198,9 @@ Status ParseInertial(const ErrorSite& site, const XMLElement* le, Link& link) {
   auto mass = NumberAttr(site, m, "value");
   if (!mass) return mass.error();
   if (*mass <= 0) {
-    return site.At(m, "mass must be positive (leave out <inertial> for a massless frame on a "
-                      "fixed joint)");
+    return site.At(m,
+                   "mass must be positive (leave out <inertial> for a massless frame on a "
+                   "fixed joint)");
   }
   const XMLElement* ie = in->FirstChildElement("inertia");
   if (!ie) return site.At(in, "<inertial> without <inertia>");
@@ -222,8 +222,9 @@ Status ParseInertial(const ErrorSite& site, const XMLElement* le, Link& link) {
   Eigen::Vector3d p = es.eigenvalues();
   const double tol = 1e-9 * p.cwiseAbs().maxCoeff();
   if (p.minCoeff() <= 0 || p(0) + p(1) < p(2) - tol) {
-    return site.At(ie, "inertia is not physical (needs positive principal moments with "
-                       "I1 + I2 >= I3)");
+    return site.At(ie,
+                   "inertia is not physical (needs positive principal moments with "
+                   "I1 + I2 >= I3)");
   }
   link.mass = *mass;
   link.com = origin->translation();
@@ -289,12 +290,8 @@ double RobotModel::LowestPoint(const std::vector<Eigen::Isometry3d>& poses) cons
       const Eigen::Vector3d down = t.linear().transpose() * -Eigen::Vector3d::UnitZ();
       double reach = 0;  // support distance of the shape along world -z
       switch (s.type) {
-        case Shape::Type::kBox:
-          reach = 0.5 * s.size.cwiseProduct(down.cwiseAbs()).sum();
-          break;
-        case Shape::Type::kSphere:
-          reach = s.radius;
-          break;
+        case Shape::Type::kBox: reach = 0.5 * s.size.cwiseProduct(down.cwiseAbs()).sum(); break;
+        case Shape::Type::kSphere: reach = s.radius; break;
         case Shape::Type::kCylinder: {
           const double axial = std::abs(down.z());
           const double radial = std::sqrt(std::max(0.0, 1 - axial * axial));
@@ -330,8 +327,8 @@ double RobotModel::ShoulderHeight() const {
   if (r < 0 || l < 0) return std::numeric_limits<double>::quiet_NaN();
   auto poses = StandingZeroPose();
   // A joint's axis passes through its child frame's origin.
-  return 0.5 * (poses[joints_[r].child].translation().z() +
-                poses[joints_[l].child].translation().z());
+  return 0.5 *
+         (poses[joints_[r].child].translation().z() + poses[joints_[l].child].translation().z());
 }
 
 Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& text,
@@ -367,12 +364,14 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
       continue;
     }
     if (tag.starts_with("xacro:")) {
-      return site.At(e, "a xacro macro: expand the file first (xacro robot.urdf.xacro > "
-                        "robot.urdf) and load the result");
+      return site.At(e,
+                     "a xacro macro: expand the file first (xacro robot.urdf.xacro > "
+                     "robot.urdf) and load the result");
     }
     if (tag != "link") {
-      return site.At(e, "unsupported element (expected <link> or <joint>; <transmission>, "
-                        "<gazebo>, <material> and <ros2_control> are skipped)");
+      return site.At(e,
+                     "unsupported element (expected <link> or <joint>; <transmission>, "
+                     "<gazebo>, <material> and <ros2_control> are skipped)");
     }
     const char* name = e->Attribute("name");
     if (!name || !*name) return site.At(e, "link without a name");
@@ -427,8 +426,8 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
     } else if (t == "fixed") {
       j.type = Joint::Type::kFixed;
     } else {
-      return site.At(e, std::string("unsupported joint type \"") + type +
-                            "\" (only revolute and fixed)");
+      return site.At(
+          e, std::string("unsupported joint type \"") + type + "\" (only revolute and fixed)");
     }
     if (auto st = CheckChildren(site, e, {"parent", "child", "origin", "axis", "limit"},
                                 {"dynamics", "safety_controller", "calibration"});
@@ -470,7 +469,8 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
       auto vel = NumberAttr(site, lim, "velocity", 0.0);
       if (!vel) return vel.error();
       if (*lo > *hi) return site.At(lim, "lower > upper");
-      if (*lo < -std::numbers::pi || *hi > std::numbers::pi) return site.At(lim, "limits must lie within [-pi, pi]");
+      if (*lo < -std::numbers::pi || *hi > std::numbers::pi)
+        return site.At(lim, "limits must lie within [-pi, pi]");
       j.lower = *lo;
       j.upper = *hi;
       j.effort = *effort;
@@ -532,8 +532,9 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
     if (l == model->root_ || !massless[l]) continue;
     const Joint& j = joints[links[l].parent_joint];
     if (links[j.parent].is_world) {
-      return site.At(link_element[l], "massless link fixed to the world: it has no body to "
-                                      "join (give it an <inertial> or leave it out)");
+      return site.At(link_element[l],
+                     "massless link fixed to the world: it has no body to "
+                     "join (give it an <inertial> or leave it out)");
     }
     body[l] = body[j.parent];
     in_body[l] = offset[j.parent] ? Eigen::Isometry3d(in_body[j.parent] * j.origin) : j.origin;
@@ -577,11 +578,12 @@ Result<std::shared_ptr<const RobotModel>> ParseRobotModel(const std::string& tex
     for (const auto& m : merged) names += (names.empty() ? "" : ", ") + m;
     model->notes_.push_back("merged " + std::to_string(merged.size()) +
                             " massless link(s) on fixed joints into the body they are fixed "
-                            "to: " + names);
+                            "to: " +
+                            names);
   }
   for (const auto& [kind, count] : skipped) {
-    model->notes_.push_back("skipped " + std::to_string(count) + " <" + kind + "> element(s): " +
-                            SkippedReason(kind));
+    model->notes_.push_back("skipped " + std::to_string(count) + " <" + kind +
+                            "> element(s): " + SkippedReason(kind));
   }
 
   std::vector<int> new_index(n, -1);

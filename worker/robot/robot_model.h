@@ -41,20 +41,20 @@ namespace simloid::sim {
 struct Shape {
   enum class Type { kBox, kCylinder, kSphere };
   Type type = Type::kBox;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box edge lengths
-  double radius = 0;                                // cylinder, sphere
-  double length = 0;                                // cylinder, along local z
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();            // box edge lengths
+  double radius = 0;                                         // cylinder, sphere
+  double length = 0;                                         // cylinder, along local z
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
 };
 
 struct Link {
   std::string name;
-  bool is_world = false;       // the environment; has no mass and no shapes
+  bool is_world = false;  // the environment; has no mass and no shapes
   double mass = 0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // link frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      // about the CoM, link-frame axes
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      // link frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the CoM, link-frame axes
   std::vector<Shape> collisions;
-  int parent_joint = -1;       // -1 for the root
+  int parent_joint = -1;  // -1 for the root
   std::vector<int> child_joints;
 };
 
@@ -62,21 +62,21 @@ struct Joint {
   enum class Type { kRevolute, kFixed };
   std::string name;
   Type type = Type::kFixed;
-  int parent = -1;             // link indices
+  int parent = -1;  // link indices
   int child = -1;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // child frame in the parent frame at 0
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();           // unit, in the child (joint) frame
-  double lower = 0;            // revolute only, radians
+  double lower = 0;                                          // revolute only, radians
   double upper = 0;
-  double effort = 0;           // informational: the servo model takes torque from the setup
+  double effort = 0;  // informational: the servo model takes torque from the setup
   double velocity = 0;
-  int servo = -1;              // index into servos(), revolute only
+  int servo = -1;  // index into servos(), revolute only
 };
 
 struct Servo {
   std::string name;
   int joint = -1;
-  Eigen::Vector3d axis;        // in the child link frame
+  Eigen::Vector3d axis;  // in the child link frame
   double lower = 0;
   double upper = 0;
 };

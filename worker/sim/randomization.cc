@@ -39,7 +39,8 @@ WorldDraw DrawWorld(const Setup& setup, uint64_t episode_seed, int num_servos, i
   WorldVariation& v = d.variation;
   if (r.has_supply_voltage_v()) {
     Rng st = StreamFor(episode_seed, Randomization::kSupplyVoltageVFieldNumber);
-    s.mutable_servo()->mutable_ax12()->set_supply_voltage_v(std::clamp(Draw(st, r.supply_voltage_v()), 7.0, 12.0));
+    s.mutable_servo()->mutable_ax12()->set_supply_voltage_v(
+        std::clamp(Draw(st, r.supply_voltage_v()), 7.0, 12.0));
   }
   if (r.has_stall_torque_scale())
     v.stall_scale = PerItem(episode_seed, Randomization::kStallTorqueScaleFieldNumber,
@@ -48,15 +49,16 @@ WorldDraw DrawWorld(const Setup& setup, uint64_t episode_seed, int num_servos, i
     v.speed_scale = PerItem(episode_seed, Randomization::kNoLoadSpeedScaleFieldNumber,
                             r.no_load_speed_scale(), num_servos);
   if (r.has_backlash_rad())
-    v.backlash_rad = PerItem(episode_seed, Randomization::kBacklashRadFieldNumber,
-                             r.backlash_rad(), num_servos);
+    v.backlash_rad =
+        PerItem(episode_seed, Randomization::kBacklashRadFieldNumber, r.backlash_rad(), num_servos);
   auto rounded = [&](int field, const Interval& range) {
     std::vector<double> x = PerItem(episode_seed, field, range, num_servos);
     for (double& u : x) u = std::round(u);
     return x;
   };
   if (r.has_compliance_margin())
-    v.compliance_margin = rounded(Randomization::kComplianceMarginFieldNumber, r.compliance_margin());
+    v.compliance_margin =
+        rounded(Randomization::kComplianceMarginFieldNumber, r.compliance_margin());
   if (r.has_compliance_slope())
     v.compliance_slope = rounded(Randomization::kComplianceSlopeFieldNumber, r.compliance_slope());
   if (r.has_floor_mu()) {

@@ -15,12 +15,12 @@ struct SensorNoise {
   double angle_sigma_units = 0;    // AX-12 position units
   int latency_steps = 0;
   double gyro_bias_rad_s = 0;
-  double gyro_sigma_rad_s = 0;     // per physics step
-  uint64_t seed = 0;               // the noise stream of this episode
+  double gyro_sigma_rad_s = 0;  // per physics step
+  uint64_t seed = 0;            // the noise stream of this episode
 };
 
 struct WorldDraw {
-  Setup setup;                     // the setup with this episode's world-wide draws applied
+  Setup setup;  // the setup with this episode's world-wide draws applied
   WorldVariation variation;
   SensorNoise noise;
 };

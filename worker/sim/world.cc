@@ -101,8 +101,8 @@ void RotationToOde(const Eigen::Matrix3d& m, dMatrix3 r) {
 struct World::Impl {
   struct ServoRec {
     dJointID hinge = nullptr;
-    dJointID friction = nullptr;   // amotor: velocity 0, force bound friction * |omega|
-    dJointID drive = nullptr;      // AX12: the amotor row that carries the whole servo law
+    dJointID friction = nullptr;  // amotor: velocity 0, force bound friction * |omega|
+    dJointID drive = nullptr;     // AX12: the amotor row that carries the whole servo law
     dBodyID child = nullptr;
     double lower = 0, upper = 0;
     double target = 0;
@@ -112,23 +112,23 @@ struct World::Impl {
     int max_torque_register = 1023;
     int torque_register = 1023;
     double fmax = 0;
-    double speed_limit = 0;        // rad/s from the Moving Speed register; 0 = vmax
+    double speed_limit = 0;  // rad/s from the Moving Speed register; 0 = vmax
     bool friction_engaged = false;
     // AX12 (see Ax12Control): the motor's data, per servo so randomized worlds can vary them.
-    double stall = 0, omega0 = 0;      // N·m and rad/s at full torque registers
-    double reflected_inertia = 0;      // kg·m²: rotor inertia * gear ratio²
-    double dead_band = 0;              // rad: compliance margin + half the backlash
-    double slope_rad = 0;              // rad over which the torque ramps up to the limit
-    double punch = 0;                  // fraction of the torque limit at the margin edge
+    double stall = 0, omega0 = 0;  // N·m and rad/s at full torque registers
+    double reflected_inertia = 0;  // kg·m²: rotor inertia * gear ratio²
+    double dead_band = 0;          // rad: compliance margin + half the backlash
+    double slope_rad = 0;          // rad over which the torque ramps up to the limit
+    double punch = 0;              // fraction of the torque limit at the margin edge
     // Last step's motor law tau = law_a - law_b * omega_new.
     double law_a = 0, law_b = 0;
     bool saturated = false;
-    double motor_torque = 0;           // after the step
+    double motor_torque = 0;  // after the step
   };
   struct BoardRec {
     int body = -1;
-    Eigen::Vector3d offset;        // board origin in the body frame
-    Eigen::Matrix3d axes;          // board axes in the body frame
+    Eigen::Vector3d offset;  // board origin in the body frame
+    Eigen::Matrix3d axes;    // board axes in the body frame
     Eigen::Vector3d prev_velocity = Eigen::Vector3d::Zero();
   };
 
@@ -139,7 +139,7 @@ struct World::Impl {
   uint64_t episode_seed = 0;
   double gravity = 9.81;
   double kp = 0, ki = 0, kd = 0, vmax = 0, friction = 0, half_backlash = 0, stall = 0;
-  unsigned long ode_rand_state = 0;            // this world's share of ODE's global generator
+  unsigned long ode_rand_state = 0;  // this world's share of ODE's global generator
   bool ax12 = false;
   WorldVariation variation;
 
@@ -150,21 +150,21 @@ struct World::Impl {
 
   std::vector<dBodyID> bodies;
   std::vector<double> body_mass;
-  std::vector<int> link_body;                  // -1: the world link
+  std::vector<int> link_body;  // -1: the world link
   std::vector<Eigen::Isometry3d> link_in_body;
   std::vector<dGeomID> robot_geoms;
   std::vector<dGeomID> env_geoms;
   std::vector<FloorBox> floor_boxes;
   std::vector<dJointID> fixed_joints;
   std::vector<ServoRec> servos;
-  std::vector<dJointFeedback> feedback;        // sized once: ODE keeps pointers into it
+  std::vector<dJointFeedback> feedback;  // sized once: ODE keeps pointers into it
   std::vector<ServoInfo> servo_info;
   std::vector<std::string> servo_names;
   std::vector<BoardRec> boards;
   std::vector<double> accel;
   int hip_link = -1;
   int l_foot = -1, r_foot = -1;
-  int l_shoulder = -1, r_shoulder = -1;        // servo indices
+  int l_shoulder = -1, r_shoulder = -1;  // servo indices
   double total_mass = 0;
 
   std::array<dContact, kMaxContactsPerPair> contact_buffer{};
@@ -186,8 +186,7 @@ struct World::Impl {
 
   static void NearCallback(void* data, dGeomID a, dGeomID b) {
     auto* w = static_cast<Impl*>(data);
-    const int n = dCollide(a, b, kMaxContactsPerPair, &w->contact_buffer[0].geom,
-                           sizeof(dContact));
+    const int n = dCollide(a, b, kMaxContactsPerPair, &w->contact_buffer[0].geom, sizeof(dContact));
     if (n <= 0) return;
     dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
     for (int i = 0; i < n; ++i) {
@@ -231,7 +230,8 @@ struct World::Impl {
       const double rate = dJointGetHingeAngleRate(s.hinge);
       double e = s.target - angle;
       // Backlash as a dead band: the gears only engage once the error exceeds half the play.
-      if (half_backlash > 0) e = std::abs(e) <= half_backlash ? 0 : e - std::copysign(half_backlash, e);
+      if (half_backlash > 0)
+        e = std::abs(e) <= half_backlash ? 0 : e - std::copysign(half_backlash, e);
       s.integral += e * dt;
       if (ki > 0) s.integral = std::clamp(s.integral, -vmax / ki, vmax / ki);  // anti-windup
       const double de = s.has_prev_error ? (e - s.prev_error) / dt : 0;
@@ -435,12 +435,13 @@ Status World::Impl::BuildRobot() {
     Eigen::Vector3d com = Eigen::Vector3d::Zero();
     // Randomized worlds scale a link's mass and inertia and shift its CoM.
     auto link_mass = [&](int l) {
-      return links[l].mass * (variation.link_mass_scale.empty() ? 1.0 : variation.link_mass_scale[l]);
+      return links[l].mass *
+             (variation.link_mass_scale.empty() ? 1.0 : variation.link_mass_scale[l]);
     };
     auto link_com = [&](int l) {
-      return Eigen::Vector3d(links[l].com +
-                             (variation.link_com_offset.empty() ? Eigen::Vector3d::Zero()
-                                                                : variation.link_com_offset[l]));
+      return Eigen::Vector3d(links[l].com + (variation.link_com_offset.empty()
+                                                 ? Eigen::Vector3d::Zero()
+                                                 : variation.link_com_offset[l]));
     };
     for (int l : group) {
       mass += link_mass(l);
@@ -484,15 +485,9 @@ Status World::Impl::BuildRobot() {
     for (const Shape& s : links[l].collisions) {
       dGeomID g = nullptr;
       switch (s.type) {
-        case Shape::Type::kBox:
-          g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z());
-          break;
-        case Shape::Type::kCylinder:
-          g = dCreateCylinder(space, s.radius, s.length);
-          break;
-        case Shape::Type::kSphere:
-          g = dCreateSphere(space, s.radius);
-          break;
+        case Shape::Type::kBox: g = dCreateBox(space, s.size.x(), s.size.y(), s.size.z()); break;
+        case Shape::Type::kCylinder: g = dCreateCylinder(space, s.radius, s.length); break;
+        case Shape::Type::kSphere: g = dCreateSphere(space, s.radius); break;
       }
       dGeomSetBody(g, bodies[link_body[l]]);
       const Eigen::Isometry3d off = link_in_body[l] * s.origin;
@@ -659,7 +654,8 @@ Result<std::unique_ptr<World>> World::Create(const Setup& setup,
   dWorldSetGravity(im.world, 0, 0, -im.gravity);
   dWorldSetERP(im.world, sim.erp());
   dWorldSetCFM(im.world, sim.cfm());
-  dWorldSetQuickStepNumIterations(im.world, static_cast<int>(std::max(1u, sim.solver_iterations())));
+  dWorldSetQuickStepNumIterations(im.world,
+                                  static_cast<int>(std::max(1u, sim.solver_iterations())));
   dWorldSetContactSurfaceLayer(im.world, kContactSurfaceLayer);
   dWorldSetAutoDisableFlag(im.world, 0);
   im.space = dHashSpaceCreate(nullptr);

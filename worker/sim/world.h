@@ -24,9 +24,9 @@
 namespace simloid::sim {
 
 struct ServoInfo {
-  std::string name;       // URDF joint name, e.g. "r_hip_pitch"
-  Eigen::Vector3d axis;   // world axis at the zero pose
-  double lower = 0;       // joint stop, radians
+  std::string name;      // URDF joint name, e.g. "r_hip_pitch"
+  Eigen::Vector3d axis;  // world axis at the zero pose
+  double lower = 0;      // joint stop, radians
   double upper = 0;
 };
 
@@ -34,14 +34,14 @@ struct ServoInfo {
 // vector leaves that quantity as the setup says.
 struct WorldVariation {
   // Per servo.
-  std::vector<double> stall_scale;            // factor on the stall torque
-  std::vector<double> speed_scale;            // factor on the no-load speed
-  std::vector<double> backlash_rad;           // full width, replaces the setup's
-  std::vector<double> compliance_margin;      // registers, replace the setup's (AX12)
+  std::vector<double> stall_scale;        // factor on the stall torque
+  std::vector<double> speed_scale;        // factor on the no-load speed
+  std::vector<double> backlash_rad;       // full width, replaces the setup's
+  std::vector<double> compliance_margin;  // registers, replace the setup's (AX12)
   std::vector<double> compliance_slope;
   std::vector<double> initial_pose_offset_rad;  // read by the episode runner's init phase
   // Per link (RobotModel::links() order).
-  std::vector<double> link_mass_scale;        // factor on mass and inertia
+  std::vector<double> link_mass_scale;           // factor on mass and inertia
   std::vector<Eigen::Vector3d> link_com_offset;  // metres, link frame
 };
 
@@ -87,33 +87,33 @@ class World {
   double present_position_rad(int servo) const;  // quantized to 1024 steps over 300 degrees
   int present_position_units(int servo) const;
   double present_speed_rad_s(int servo) const;
-  double present_load(int servo) const;          // -1..1 of the torque limit
+  double present_load(int servo) const;  // -1..1 of the torque limit
   // The motor's torque on the joint in the last step (N·m; gear friction and rotor inertia
   // excluded), and whether it was at its bound (AX12: the compliance ramp's top, the
   // torque-speed line; IDEAL: the flat cap).
   double motor_torque(int servo) const;
   bool torque_saturated(int servo) const;
   // Simulation-only truth.
-  double angle_rad(int servo) const;              // unquantized
-  double target_rad(int servo) const;             // after clamping
-  std::span<const double> accelerometers() const; // 2 per board, -1..1, 1.0 = 11.72 m/s^2
+  double angle_rad(int servo) const;               // unquantized
+  double target_rad(int servo) const;              // after clamping
+  std::span<const double> accelerometers() const;  // 2 per board, -1..1, 1.0 = 11.72 m/s^2
   int num_accelerometer_boards() const;
-  Eigen::Vector3d hip_position() const;           // pelvis body origin, world frame
+  Eigen::Vector3d hip_position() const;  // pelvis body origin, world frame
   Eigen::Matrix3d hip_rotation() const;
-  Eigen::Vector3d hip_angular_velocity() const;   // pelvis, rad/s, world frame
-  Eigen::Vector3d feet_midpoint() const;          // midpoint of both feet centres
+  Eigen::Vector3d hip_angular_velocity() const;  // pelvis, rad/s, world frame
+  Eigen::Vector3d feet_midpoint() const;         // midpoint of both feet centres
   bool left_foot_contact() const;
   bool right_foot_contact() const;
   Eigen::Vector3d center_of_mass() const;
-  double shoulder_height() const;                 // mean height of the shoulder pitch axes
+  double shoulder_height() const;  // mean height of the shoulder pitch axes
 
   // Inspection (tests, tools). Link poses come from their (possibly welded) ODE body.
   const RobotModel& model() const;
-  int num_bodies() const;                         // ODE bodies after welding
-  int num_geoms() const;                          // robot geoms (floor excluded)
-  Eigen::Isometry3d link_pose(int link) const;    // link frame in the world
-  int servo_index(std::string_view name) const;   // -1 when absent
-  double motor_torque_limit(int servo) const;     // N·m after both torque registers
+  int num_bodies() const;                        // ODE bodies after welding
+  int num_geoms() const;                         // robot geoms (floor excluded)
+  Eigen::Isometry3d link_pose(int link) const;   // link frame in the world
+  int servo_index(std::string_view name) const;  // -1 when absent
+  double motor_torque_limit(int servo) const;    // N·m after both torque registers
   // Every body's position, quaternion, linear and angular velocity (13 doubles per body), in
   // body order: the determinism tests compare these bits.
   std::vector<double> StateVector() const;

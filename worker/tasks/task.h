@@ -10,12 +10,12 @@ namespace simloid {
 
 // The state a task observes, filled by the episode runner after every physics step.
 struct TaskObservation {
-  double time = 0;                  // seconds since the controller phase began
-  Eigen::Vector3d hip;              // world position of the hip (pelvis body origin), metres
-  Eigen::Vector3d feet_midpoint;    // midpoint of both feet centres, metres
-  double hip_yaw = 0;               // heading of the hip about world z, radians (unwrapped by the task)
-  Eigen::Vector3d forward_axis;     // robot's forward direction (x of the hip) at episode start
-  Eigen::Vector3d right_axis;       // robot's right direction at episode start
+  double time = 0;                // seconds since the controller phase began
+  Eigen::Vector3d hip;            // world position of the hip (pelvis body origin), metres
+  Eigen::Vector3d feet_midpoint;  // midpoint of both feet centres, metres
+  double hip_yaw = 0;  // heading of the hip about world z, radians (unwrapped by the task)
+  Eigen::Vector3d forward_axis;  // robot's forward direction (x of the hip) at episode start
+  Eigen::Vector3d right_axis;    // robot's right direction at episode start
   Eigen::Vector3d up_axis = Eigen::Vector3d::UnitZ();  // the hip's z axis in the world
 };
 

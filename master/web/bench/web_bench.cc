@@ -20,12 +20,15 @@ int main(int argc, char** argv) {
   CLI::App app{"web_bench: build time and size of a long run's pages"};
   uint64_t generations = 20000;
   uint32_t population = 30;
-  app.add_option("--generations", generations, "Completed generations in the run")->capture_default_str();
-  app.add_option("--population", population, "Individuals in the last generation")->capture_default_str();
+  app.add_option("--generations", generations, "Completed generations in the run")
+      ->capture_default_str();
+  app.add_option("--population", population, "Individuals in the last generation")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("web_bench_" + std::to_string(getpid()) + ".db")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("web_bench_" + std::to_string(getpid()) + ".db"))
+          .string();
   {
     auto s = store::Store::Open(path, store::Store::Mode::kReadWrite);
     if (!s.ok()) return std::fprintf(stderr, "%s\n", s.error().message.c_str()), 1;
@@ -48,7 +51,8 @@ int main(int argc, char** argv) {
       r.started_at = 1e9 + static_cast<double>(g);
       (void)(*s)->PutGeneration(id, r);
       if (g % 1000 == 999)
-        (void)(*s)->AddEvent(id, "parameter_change", "from generation " + std::to_string(g + 1) + ": x");
+        (void)(*s)->AddEvent(id, "parameter_change",
+                             "from generation " + std::to_string(g + 1) + ": x");
     }
     for (uint32_t i = 0; i < population; ++i) {
       store::IndividualRecord ind;
@@ -66,9 +70,11 @@ int main(int argc, char** argv) {
   auto time = [&](const char* what, auto&& build) {
     const auto start = std::chrono::steady_clock::now();
     web::Response r = build();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%-22s %8.1f ms %9zu bytes (status %d)  %s\n", what, seconds * 1e3, r.body.size(),
-                r.status, seconds < 1 && r.body.size() < (1u << 20) ? "within 1 s and 1 MB" : "OVER the goal");
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf(
+        "%-22s %8.1f ms %9zu bytes (status %d)  %s\n", what, seconds * 1e3, r.body.size(), r.status,
+        seconds < 1 && r.body.size() < (1u << 20) ? "within 1 s and 1 MB" : "OVER the goal");
   };
   std::printf("run of %llu generations, %u individuals per generation shown\n",
               static_cast<unsigned long long>(generations), population);
