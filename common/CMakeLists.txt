@@ -30,3 +30,4 @@ target_link_libraries(simloid_common PUBLIC simloid_proto CLI11::CLI11 nlohmann_
 target_compile_definitions(simloid_common PRIVATE
   SIMLOID_MODELS_DIR="${CMAKE_SOURCE_DIR}/worker/models")
 add_subdirectory(auth)
+add_subdirectory(genome)
