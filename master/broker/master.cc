@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq_addon.hpp>
 
+#include "common/genome/genome_layout.h"
 #include "common/genome_file.h"
 #include "common/json_io.h"
 #include "common/setup_files.h"
@@ -15,7 +16,6 @@
 #include "common/wire.h"
 #include "master/broker/status.h"
 #include "simloid/build_info.h"
-#include "worker/controllers/genome_layout.h"
 
 namespace simloid::master {
 namespace {

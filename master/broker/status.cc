@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/genome/genome_layout.h"
 #include "common/setup_files.h"
 #include "common/setup_loader.h"
 #include "master/evolution/cma_es.h"
-#include "worker/controllers/genome_layout.h"
 
 namespace simloid::master {
 namespace {

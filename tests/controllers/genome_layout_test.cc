@@ -4,11 +4,11 @@
 
 #include <numbers>
 
+#include "common/genome/servo_groups.h"
 #include "common/setup_loader.h"
 #include "tests/controllers/bioloid_servos.h"
 #include "tests/controllers/test_setups.h"
 #include "worker/controllers/controller_registry.h"
-#include "worker/controllers/servo_groups.h"
 
 namespace simloid {
 namespace {
@@ -162,6 +162,12 @@ TEST(ControllerRegistry, LayoutForSetupFailsWithoutModel) {
   ASSERT_FALSE(layout.ok());
   EXPECT_NE(layout.error().message.find("/nonexistent/robot.urdf"), std::string::npos)
       << layout.error().message;
+}
+
+// The layouts (common/genome) and the factories are registered apart; a type in one table only
+// would be a run the master accepts and no worker can play, or the other way round.
+TEST(ControllerRegistry, EveryControllerHasALayoutAndEveryLayoutAController) {
+  EXPECT_EQ(ControllerNames(), ControllerTypesWithLayouts());
 }
 
 }  // namespace

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "common/genome/genome_layout.h"
 #include "proto/setup.pb.h"
 #include "tests/remote/line_client.h"
 #include "worker/controllers/controller.h"
 #include "worker/controllers/controller_registry.h"
-#include "worker/controllers/genome_layout.h"
 #include "worker/robot/ax12.h"
 
 namespace simloid::testing {

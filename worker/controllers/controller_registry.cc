@@ -14,7 +14,6 @@ using Names = std::span<const std::string>;
 
 struct Registration {
   const char* name;
-  std::function<std::vector<Gene>(const Setup&, Names)> describe;
   std::function<Result<std::unique_ptr<Controller>>(const Setup&, Names, std::span<const double>)>
       create;
 };
@@ -28,24 +27,23 @@ Status ExpectNoGenes(const char* name, std::span<const double> genome) {
 
 const std::vector<Registration>& Registry() {
   static const std::vector<Registration> registry = {
-      {"pose", [](const Setup&, Names) { return std::vector<Gene>{}; },
+      {"pose",
        [](const Setup& s, Names n,
           std::span<const double> g) -> Result<std::unique_ptr<Controller>> {
          if (Status st = ExpectNoGenes("pose", g); !st.ok()) return st.error();
          return CreatePoseController(s.controller().pose(), n);
        }},
-      {"keyframe", [](const Setup&, Names) { return std::vector<Gene>{}; },
+      {"keyframe",
        [](const Setup& s, Names n,
           std::span<const double> g) -> Result<std::unique_ptr<Controller>> {
          if (Status st = ExpectNoGenes("keyframe", g); !st.ok()) return st.error();
          return CreateKeyframeController(s.controller().keyframe(), n);
        }},
-      {"sine", [](const Setup& s, Names n) { return DescribeSineGenome(s.controller().sine(), n); },
+      {"sine",
        [](const Setup& s, Names n, std::span<const double> g) {
          return CreateSineController(s.controller().sine(), n, g);
        }},
       {"neural_oscillator",
-       [](const Setup& s, Names n) { return DescribeNeuralGenome(s.controller().neural(), n); },
        [](const Setup& s, Names n, std::span<const double> g) {
          return CreateNeuralController(s.controller().neural(), n, g);
        }},
@@ -69,36 +67,11 @@ std::vector<std::string> ControllerNames() {
   return names;
 }
 
-Result<std::vector<Gene>> DescribeGenome(const Setup& setup, Names servo_names) {
-  auto r = Find(setup.controller().type());
-  if (!r.ok()) return r.error();
-  // A steered function that does not exist would otherwise surface only when a worker builds
-  // the controller; the master asks for the layout when it adds the run.
-  if (setup.controller().type() == "sine")
-    if (Status st = CheckSineSteer(setup.controller().sine(), servo_names); !st.ok())
-      return st.error();
-  return (*r)->describe(setup, servo_names);
-}
-
 Result<std::unique_ptr<Controller>> CreateController(const Setup& setup, Names servo_names,
                                                      std::span<const double> genome) {
   auto r = Find(setup.controller().type());
   if (!r.ok()) return r.error();
   return (*r)->create(setup, servo_names, genome);
-}
-
-Result<std::vector<double>> LiftGenome(const Setup& to, uint32_t from_harmonics,
-                                       std::span<const double> genome, Names servo_names) {
-  if (to.controller().type() == "sine")
-    return LiftSineGenome(to.controller().sine(), from_harmonics, servo_names, genome);
-  auto layout = DescribeGenome(to, servo_names);
-  if (!layout.ok()) return layout.error();
-  if (layout->size() != genome.size()) {
-    return MakeError("cannot use a genome of " + std::to_string(genome.size()) +
-                     " genes for controller '" + to.controller().type() + "', which expects " +
-                     std::to_string(layout->size()));
-  }
-  return std::vector<double>(genome.begin(), genome.end());
 }
 
 }  // namespace simloid

@@ -15,25 +15,20 @@
 //                 the updating call included), else 0. Feet already down at the first Compute
 //                 call are not a touch-down.
 //
-// Genome layout (all genes in [-4, 4]): "osc.w11", "osc.w12", "osc.w21", "osc.w22" (initial
-// values 1.1, 0.7, -0.7, 1.1: an oscillating net, §4.3.5), then per function in GroupServos order
-// "<f>.w1", "<f>.w2", "<f>.theta" (initial 0). Symmetric (§4.3.4): a pair's function is named by
-// the joint without side and holds the left servo's weights; the right servo uses
-// theta_k = theta_j and w_ki = -w_ji (eq. 4.14, 4.15), so right(t) - theta = -(left(t) - theta)
-// exactly. 4 + 19 * 3 = 61 genes full, 4 + 10 * 3 = 34 symmetric for the Bioloid.
+// Genome layout: common/genome/neural_layout.h. Symmetric (§4.3.4): a pair's function holds the
+// left servo's weights; the right servo uses theta_k = theta_j and w_ki = -w_ji (eq. 4.14, 4.15),
+// so right(t) - theta = -(left(t) - theta) exactly.
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "common/genome/neural_layout.h"
 #include "common/status.h"
 #include "proto/setup.pb.h"
 #include "worker/controllers/controller.h"
 
 namespace simloid {
-
-std::vector<Gene> DescribeNeuralGenome(const NeuralParams& params,
-                                       std::span<const std::string> servo_names);
 
 Result<std::unique_ptr<Controller>> CreateNeuralController(const NeuralParams& params,
                                                            std::span<const std::string> servo_names,

@@ -1,7 +1,8 @@
 #pragma once
 // An immutable robot description parsed from URDF: links with mass and collision shapes, the
-// joint tree, the servo list and the acceleration boards. No ODE here: the master links this
-// to learn servo names, and World builds its bodies from it.
+// joint tree, the servo list and the acceleration boards. No ODE here: World builds its bodies
+// from it. The master reads only the servo order, with common/genome/servo_names.h, which must
+// give the order servos() gives (tests/common/genome/servo_names_test.cc holds them to it).
 //
 // Supported URDF: <link> with <inertial> (origin, mass, inertia) and any number of <collision>
 // of <box>, <cylinder> (along local z, as in URDF and ODE) or <sphere>; <joint> of type revolute

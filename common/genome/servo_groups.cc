@@ -1,4 +1,4 @@
-#include "worker/controllers/servo_groups.h"
+#include "common/genome/servo_groups.h"
 
 #include <map>
 
