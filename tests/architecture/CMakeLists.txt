@@ -3,5 +3,15 @@ add_test(NAME architecture.includes
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
 # The check must be able to fail: forbidden/ holds files breaking the rules in known ways.
 add_test(NAME architecture.includes_self_test
-  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/forbidden -DEXPECT=7
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/forbidden -DEXPECT=9
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
+# The same layering at the link: the master's programs carry no ODE, robot model or
+# controllers (genome layouts come from common/genome).
+foreach(binary evo-master evo-ctl)
+  add_test(NAME architecture.${binary}_links_no_worker_code
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${binary}>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_links.cmake)
+endforeach()
+add_test(NAME architecture.links_self_test
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:evo-worker> -DEXPECT_FOUND=ON
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_links.cmake)

@@ -45,8 +45,8 @@ forbid(FILES "^common/" INCLUDES "^(worker|master)/"
        WHY "common is below master and worker")
 forbid(FILES "^common/" EXCEPT "^common/auth/" INCLUDES "^zmq"
        WHY "common has no sockets: they belong to worker/net and master/ (common/auth: keys, ZAP)")
-forbid(FILES "^master/" INCLUDES "^worker/" UNLESS "^worker/controllers/genome_layout\\.h$"
-       WHY "the master sees the worker only through genome_layout.h (shared code goes to common/)")
+forbid(FILES "^master/" INCLUDES "^worker/"
+       WHY "the master links no worker code (genome layouts are in common/genome, shared code goes to common/)")
 forbid(FILES "^worker/" INCLUDES "^master/"
        WHY "the worker never depends on the master")
 forbid(FILES "." EXCEPT "^worker/sim/" INCLUDES "^ode/"
@@ -54,7 +54,7 @@ forbid(FILES "." EXCEPT "^worker/sim/" INCLUDES "^ode/"
 forbid(FILES "." EXCEPT "^master/store/" INCLUDES "^sqlite3\\.h$"
        WHY "only master/store includes SQLite")
 forbid(FILES "^worker/(robot|controllers|tasks)/" INCLUDES "^worker/(sim|episode|net|cli)/"
-       WHY "robot, controllers and tasks stay ODE-free (the master links the controllers)")
+       WHY "robot, controllers and tasks stay ODE-free: they are tested and reused without a world")
 forbid(FILES "^worker/(robot|sim|controllers|tasks|episode)/" INCLUDES "^(zmq|worker/net/)"
        WHY "the episode side knows nothing of the network")
 forbid(FILES "^worker/remote/" INCLUDES "^(zmq|worker/net/)"
