@@ -40,10 +40,7 @@ struct Options {
   std::vector<std::string> worker_names, operator_names;  // keygen
 };
 
-int Fail(const std::string& message, int code = 1) {
-  std::fprintf(stderr, "evo-ctl: %s\n", message.c_str());
-  return code;
-}
+using web::Fail;
 
 Result<std::unique_ptr<store::Store>> OpenDb(const Options& o) {
   if (o.db.empty()) {

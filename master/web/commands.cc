@@ -28,11 +28,6 @@ namespace fs = std::filesystem;
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
-int Fail(const std::string& message, int code) {
-  std::fprintf(stderr, "evo-ctl: %s\n", message.c_str());
-  return code;
-}
-
 Status WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
@@ -58,6 +53,11 @@ ReplayServiceOptions ReplayOptions(const std::string& cache_dir, double wall_lim
 }
 
 }  // namespace
+
+int Fail(const std::string& message, int code) {
+  std::fprintf(stderr, "evo-ctl: %s\n", message.c_str());
+  return code;
+}
 
 int Serve(const ServeOptions& options) {
   if (options.db.empty()) return Fail("serve reads the database: give --db FILE", 2);

@@ -5,6 +5,9 @@
 
 namespace simloid::web {
 
+// Every evo-ctl command's error exit: "evo-ctl: MESSAGE" on stderr, then `code`.
+int Fail(const std::string& message, int code = 1);
+
 struct ServeOptions {
   std::string db;
   std::string http = "127.0.0.1:8080";

@@ -9,6 +9,7 @@
 //
 // A Run function returns the exit code: 0 ok, 1 failure, 2 bad input.
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,12 @@
 #include "worker/remote/tcp_server.h"
 
 namespace simloid::cli {
+
+// A Run function's bad-input exit: "error: MESSAGE" on stderr, then 2.
+inline int Fail(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return 2;
+}
 
 struct BenchOptions {
   SetupCli setup;

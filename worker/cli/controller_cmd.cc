@@ -10,15 +10,6 @@
 #include "worker/controllers/controller_registry.h"
 
 namespace simloid::cli {
-namespace {
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "error: %s\n", message.c_str());
-  return 2;
-}
-
-}  // namespace
-
 int RunController(const ControllerOptions& o) {
   int code = 0;
   auto setup = LoadSetupForCommand(o.setup, code);

@@ -17,15 +17,6 @@
 #include "worker/robot/setup_model.h"
 
 namespace simloid::cli {
-namespace {
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "error: %s\n", message.c_str());
-  return 2;
-}
-
-}  // namespace
-
 int RunExport(const ExportOptions& o) {
   int code = 0;
   auto setup = LoadSetupForCommand(o.setup, code);
