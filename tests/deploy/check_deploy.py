@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Checks deploy/: every Kubernetes manifest parses and has the objects the README describes,
-and every flag that a manifest, a systemd unit or a Slurm script passes to evo-master,
+"""Checks deploy/: every Kubernetes manifest parses and has the objects docs/cluster.md
+describes, and every flag that a manifest, a systemd unit or a Slurm script passes to evo-master,
 evo-worker or evo-ctl exists in that binary's --help. No cluster is needed.
 
 usage: check_deploy.py SOURCE_DIR BIN_DIR
