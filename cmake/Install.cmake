@@ -19,6 +19,8 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/deploy/slurm ${CMAKE_SOURCE_DIR}/deploy/k8
 install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/proto/PROTOCOL.md
               ${CMAKE_SOURCE_DIR}/master/store/SCHEMA.md
   DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The guide beside the README, so the README's docs/ links resolve in the installed copy too.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME simloid-evo)
