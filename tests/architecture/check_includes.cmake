@@ -55,6 +55,8 @@ forbid(FILES "." EXCEPT "^master/store/" INCLUDES "^sqlite3\\.h$"
        WHY "only master/store includes SQLite")
 forbid(FILES "^worker/(robot|controllers|tasks)/" INCLUDES "^worker/(sim|episode|net|cli)/"
        WHY "robot, controllers and tasks stay ODE-free (the master links the controllers)")
+forbid(FILES "^worker/gait/" INCLUDES "^(worker/|proto/|master/|ode/|zmq|sqlite3|httplib)" UNLESS "^worker/gait/"
+       WHY "the gait figures are pure: samples in, figures out (the episode feeds them from the world)")
 forbid(FILES "^worker/(robot|sim|controllers|tasks|episode)/" INCLUDES "^(zmq|worker/net/)"
        WHY "the episode side knows nothing of the network")
 forbid(FILES "^worker/remote/" INCLUDES "^(zmq|worker/net/)"

@@ -1,0 +1,237 @@
+#include "worker/gait/gait_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace simloid::gait {
+
+namespace {
+
+using C = GaitConstants;
+
+double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+double Degrees(double rad) { return rad * 180 / std::numbers::pi; }
+
+int HeightBin(double z) {
+  const double i = std::floor((z - C::kHeightLowM) / C::kHeightBinM);
+  return static_cast<int>(std::clamp(i, 0.0, static_cast<double>(C::kHeightBins - 1)));
+}
+
+// The lower median of a histogram, as its bin's centre (0 when empty).
+double HistogramMedian(const std::array<uint32_t, C::kHeightBins>& h, uint64_t n) {
+  if (n == 0) return 0;
+  const uint64_t target = (n - 1) / 2;
+  uint64_t seen = 0;
+  for (int i = 0; i < C::kHeightBins; ++i) {
+    seen += h[static_cast<size_t>(i)];
+    if (seen > target) return C::kHeightLowM + (i + 0.5) * C::kHeightBinM;
+  }
+  return 0;
+}
+
+}  // namespace
+
+GaitTracker::GaitTracker() = default;
+
+void GaitTracker::Resolve(Foot& f, Foot& other, bool to_air) {
+  f.pending = false;
+  if (to_air) {
+    // The pending samples were the swing's start: their travel and turn are not stance, and
+    // the seconds both feet were pending had this foot in the air.
+    f.air = true;
+  } else {
+    // A flicker: the pending samples were stance all along.
+    f.stance_travel += f.pending_travel;
+    f.stance_yaw += f.pending_yaw;
+    double_support_ += f.pending_double;
+    other.pending_double += pending_both_;
+  }
+  f.pending_travel = f.pending_yaw = f.pending_double = 0;
+  pending_both_ = 0;
+}
+
+bool GaitTracker::Update(Foot& f, const FootSample& s, double time, bool count) {
+  Foot& other = &f == &left_ ? right_ : left_;
+  const double travel = (s.sole_xy - f.last_xy).norm();
+  const double turn = std::abs(WrapAngle(s.sole_yaw - f.last_yaw));
+  f.last_xy = s.sole_xy;
+  f.last_yaw = s.sole_yaw;
+  if (count) f.total_travel += travel;
+  if (s.contact && !std::isnan(s.lowest_z)) {
+    ++f.stance_z[static_cast<size_t>(HeightBin(s.lowest_z))];
+    ++f.stance_samples;
+  }
+  // An interval between two samples is stance when the foot is in contact at both its ends.
+  if (f.air) {
+    if (!s.contact) {
+      f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
+      return false;
+    }
+    f.air = false;
+    f.last_on_time = time;
+    if (!count) return false;
+    ++f.touchdowns;
+    ++f.peak_z[static_cast<size_t>(HeightBin(f.swing_peak_z))];
+    f.max_peak_z = f.touchdowns == 1 ? f.swing_peak_z : std::max(f.max_peak_z, f.swing_peak_z);
+    return true;
+  }
+  if (s.contact) {
+    if (f.pending) Resolve(f, other, /*to_air=*/false);
+    if (count) {
+      f.stance_travel += travel;
+      f.stance_yaw += turn;
+    }
+    f.last_on_time = time;
+    return false;
+  }
+  if (!f.pending) {
+    f.pending = true;
+    f.swing_peak_z = s.lowest_z;
+  } else {
+    f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
+  }
+  if (count) {
+    f.pending_travel += travel;
+    f.pending_yaw += turn;
+  }
+  if (time - f.last_on_time >= C::kAirSeconds - C::kTimeEpsilon) Resolve(f, other, true);
+  return false;
+}
+
+void GaitTracker::Add(const GaitSample& s) {
+  if (!started_) {
+    started_ = true;
+    first_ = s;
+    last_time_ = s.time;
+    controller_start_ = s.time;
+    init_end_xy_ = s.midpoint_xy;
+    last_pelvis_yaw_ = s.pelvis_yaw;
+    for (auto [f, fs] : {std::pair{&left_, &s.left}, std::pair{&right_, &s.right}}) {
+      f->last_xy = fs->sole_xy;
+      f->last_yaw = fs->sole_yaw;
+      f->last_on_time = s.time;
+      if (fs->contact && !std::isnan(fs->lowest_z)) {
+        ++f->stance_z[static_cast<size_t>(HeightBin(fs->lowest_z))];
+        ++f->stance_samples;
+      }
+    }
+    return;
+  }
+  const double dt = s.time - last_time_;
+  last_time_ = s.time;
+  const bool count = s.controller_phase;
+  if (!count) {
+    controller_start_ = s.time;
+    init_end_xy_ = s.midpoint_xy;
+    init_yaw_ += WrapAngle(s.pelvis_yaw - last_pelvis_yaw_);
+    last_pelvis_yaw_ = s.pelvis_yaw;
+  }
+  max_drop_ = std::max(max_drop_, first_.hip_height - s.hip_height);
+  const double up_norm = s.up_axis.norm() * first_.up_axis.norm();
+  if (up_norm > 0) max_tilt_cos_ = std::min(max_tilt_cos_, s.up_axis.dot(first_.up_axis) / up_norm);
+
+  // Left first: two touchdowns in one sample count left, then right.
+  for (int foot = 0; foot < 2; ++foot) {
+    Foot& f = foot == 0 ? left_ : right_;
+    if (Update(f, foot == 0 ? s.left : s.right, s.time, count)) {
+      if (last_foot_ >= 0 && last_foot_ != foot) ++alternations_;
+      last_foot_ = foot;
+    }
+  }
+  if (!count) return;
+  const bool l_sure = !left_.air && !left_.pending, r_sure = !right_.air && !right_.pending;
+  if (l_sure && r_sure) {
+    double_support_ += dt;
+  } else if (l_sure && right_.pending) {
+    right_.pending_double += dt;
+  } else if (r_sure && left_.pending) {
+    left_.pending_double += dt;
+  } else if (left_.pending && right_.pending) {
+    pending_both_ += dt;
+  }
+}
+
+GaitFigures GaitTracker::Figures() const {
+  GaitFigures g;
+  g.controller_seconds = started_ ? last_time_ - controller_start_ : 0;
+  for (auto [out, f] : {std::pair{&g.left, &left_}, std::pair{&g.right, &right_}}) {
+    // A foot still pending at the end never reached kAirSeconds in the air: stance.
+    const double stance_travel = f->stance_travel + (f->pending ? f->pending_travel : 0);
+    out->touchdowns = f->touchdowns;
+    out->steps_per_second = g.controller_seconds > 0 ? f->touchdowns / g.controller_seconds : 0;
+    out->stance_height_m = HistogramMedian(f->stance_z, f->stance_samples);
+    if (f->touchdowns > 0) {
+      out->median_clearance_m =
+          std::max(0.0, HistogramMedian(f->peak_z, static_cast<uint64_t>(f->touchdowns)) -
+                            out->stance_height_m);
+      out->max_clearance_m = std::max(0.0, f->max_peak_z - out->stance_height_m);
+    }
+    out->slip = f->total_travel >= C::kMinTravelM ? stance_travel / f->total_travel : 0;
+    out->stance_yaw_deg = Degrees(f->stance_yaw + (f->pending ? f->pending_yaw : 0));
+  }
+  g.touchdowns = left_.touchdowns + right_.touchdowns;
+  g.alternation = g.touchdowns >= 2 ? static_cast<double>(alternations_) / (g.touchdowns - 1) : 0;
+  double both = double_support_;
+  if (left_.pending) both += left_.pending_double;
+  if (right_.pending) both += right_.pending_double;
+  if (left_.pending && right_.pending) both += pending_both_;
+  g.double_support = g.controller_seconds > 0 ? both / g.controller_seconds : 0;
+  g.max_hip_drop_m = max_drop_;
+  g.max_tilt_deg = Degrees(std::acos(std::clamp(max_tilt_cos_, -1.0, 1.0)));
+  g.init_displacement_m = (init_end_xy_ - first_.midpoint_xy).norm();
+  g.init_yaw_deg = Degrees(init_yaw_);
+  return g;
+}
+
+namespace {
+
+// Every figure, reduced over episodes one member at a time; counts are rounded back.
+template <typename Reduce>
+GaitFigures Combine(const std::vector<GaitFigures>& all, Reduce reduce) {
+  GaitFigures out;
+  if (all.empty()) return out;
+  std::vector<double> v(all.size());
+  auto over = [&](auto get) {
+    for (size_t i = 0; i < all.size(); ++i) v[i] = get(all[i]);
+    return reduce(v);
+  };
+  for (FootFigures GaitFigures::*foot : {&GaitFigures::left, &GaitFigures::right}) {
+    for (double FootFigures::*m : {&FootFigures::steps_per_second, &FootFigures::median_clearance_m,
+                                   &FootFigures::max_clearance_m, &FootFigures::stance_height_m,
+                                   &FootFigures::slip, &FootFigures::stance_yaw_deg}) {
+      out.*foot.*m = over([&](const GaitFigures& g) { return g.*foot.*m; });
+    }
+    (out.*foot).touchdowns = static_cast<int>(std::lround(
+        over([&](const GaitFigures& g) { return static_cast<double>((g.*foot).touchdowns); })));
+  }
+  for (double GaitFigures::*m :
+       {&GaitFigures::alternation, &GaitFigures::double_support, &GaitFigures::max_hip_drop_m,
+        &GaitFigures::max_tilt_deg, &GaitFigures::init_displacement_m, &GaitFigures::init_yaw_deg,
+        &GaitFigures::controller_seconds}) {
+    out.*m = over([&](const GaitFigures& g) { return g.*m; });
+  }
+  out.touchdowns = static_cast<int>(
+      std::lround(over([](const GaitFigures& g) { return static_cast<double>(g.touchdowns); })));
+  return out;
+}
+
+}  // namespace
+
+GaitFigures MeanGaitFigures(const std::vector<GaitFigures>& all) {
+  return Combine(all, [](const std::vector<double>& v) {
+    double sum = 0;  // in episode order: the same bits however the episodes ran
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  });
+}
+
+GaitFigures MedianGaitFigures(const std::vector<GaitFigures>& all) {
+  return Combine(all, [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  });
+}
+
+}  // namespace simloid::gait
