@@ -121,15 +121,33 @@ TEST(GaitTracker, FlickerShorterThanTheAirTimeIsNoStep) {
   EXPECT_EQ(g.left.touchdowns, 0);
   EXPECT_DOUBLE_EQ(g.left.median_clearance_m, 0.0);
   EXPECT_NEAR(g.double_support, 1.0, 1e-12);
-  // Off for 4 samples (40 ms from the last flag-on): now each gap is a step.
+  // Off for 4 samples (40 ms from the last flag-on), on for 16: now each gap is a step.
   Trace longer{.steps = 1000, .at = [](int i, GaitSample& s) {
-                 const bool off = i % 10 >= 6;
+                 const bool off = i % 20 >= 16;
                  s.left.contact = !off;
                  s.left.lowest_z = off ? 0.005 : 0;
                }};
   const GaitFigures h = longer.Run();
-  EXPECT_EQ(h.left.touchdowns, 100);
+  // 50 gaps; the landing after the last one, at t = 10 s, has not lasted kStanceSeconds.
+  EXPECT_EQ(h.left.touchdowns, 49);
+  EXPECT_EQ(h.left.scuffs, 0);
   EXPECT_NEAR(h.left.median_clearance_m, 0.005, 2 * kBin);
+}
+
+TEST(GaitTracker, ATapInTheSwingIsAScuffNotAStep) {
+  // The walk, with the left sole tapping the floor for 40 ms in the middle of each swing: the
+  // swing is one step (a landing must last kStanceSeconds), the taps are scuffs.
+  Trace trace{.steps = 1000, .at = [](int i, GaitSample& s) {
+                Walk(i, s, 0.02, 0);
+                const double phase = std::fmod(i * kDt, 1.0);
+                if (phase > 0.225 && phase < 0.265) s.left.contact = true;
+              }};
+  const GaitFigures g = trace.Run();
+  EXPECT_EQ(g.left.touchdowns, 10);
+  EXPECT_EQ(g.left.scuffs, 10);
+  EXPECT_EQ(g.right.scuffs, 0);
+  EXPECT_DOUBLE_EQ(g.alternation, 1.0);
+  EXPECT_NEAR(g.left.median_clearance_m, 0.02, 2 * kBin);
 }
 
 TEST(GaitTracker, SlidingWhileInContactIsSlip) {
@@ -158,6 +176,7 @@ TEST(GaitTracker, ClearanceIsMeasuredFromTheLoadedSoleNotFromTheFloorPlane) {
   Trace trace{.steps = 1000, .at = [](int i, GaitSample& s) { Walk(i, s, 0.005, -0.003); }};
   const GaitFigures g = trace.Run();
   EXPECT_NEAR(g.left.stance_height_m, -0.003, kBin);
+  EXPECT_DOUBLE_EQ(g.left.deepest_m, -0.003);
   EXPECT_NEAR(g.left.max_clearance_m, 0.005, 2 * kBin);
   EXPECT_NEAR(g.right.median_clearance_m, 0.005, 2 * kBin);
   EXPECT_EQ(g.touchdowns, 20);

@@ -7,10 +7,12 @@ namespace {
 Json FootJson(const FootFigures& f) {
   Json v = Json::object();
   v["touchdowns"] = f.touchdowns;
+  v["scuffs"] = f.scuffs;
   v["steps_per_second"] = f.steps_per_second;
   v["median_clearance_m"] = f.median_clearance_m;
   v["max_clearance_m"] = f.max_clearance_m;
   v["stance_height_m"] = f.stance_height_m;
+  v["deepest_m"] = f.deepest_m;
   v["slip"] = f.slip;
   v["stance_yaw_deg"] = f.stance_yaw_deg;
   return v;

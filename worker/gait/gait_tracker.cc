@@ -34,19 +34,26 @@ double HistogramMedian(const std::array<uint32_t, C::kHeightBins>& h, uint64_t n
 
 GaitTracker::GaitTracker() = default;
 
-void GaitTracker::Resolve(Foot& f, Foot& other, bool to_air) {
+void GaitTracker::AddStance(Foot& f, double z) {
+  if (std::isnan(z)) return;
+  ++f.stance_z[static_cast<size_t>(HeightBin(z))];
+  f.deepest = f.stance_samples == 0 ? z : std::min(f.deepest, z);
+  ++f.stance_samples;
+}
+
+void GaitTracker::Resolve(Foot& f, Foot& other, bool contact) {
   f.pending = false;
-  if (to_air) {
-    // The pending samples were the swing's start: their travel and turn are not stance, and
-    // the seconds both feet were pending had this foot in the air.
-    f.air = true;
-  } else {
-    // A flicker: the pending samples were stance all along.
+  f.air = !contact;
+  if (contact) {
+    // A flicker or a landing: the pending samples were stance.
     f.stance_travel += f.pending_travel;
     f.stance_yaw += f.pending_yaw;
     double_support_ += f.pending_double;
+    // The seconds both feet were pending now hang on the other foot alone.
     other.pending_double += pending_both_;
   }
+  // Otherwise a lift-off or a scuff: the pending samples were swing, and the seconds both
+  // feet were pending had this foot in the air.
   f.pending_travel = f.pending_yaw = f.pending_double = 0;
   pending_both_ = 0;
 }
@@ -55,48 +62,61 @@ bool GaitTracker::Update(Foot& f, const FootSample& s, double time, bool count) 
   Foot& other = &f == &left_ ? right_ : left_;
   const double travel = (s.sole_xy - f.last_xy).norm();
   const double turn = std::abs(WrapAngle(s.sole_yaw - f.last_yaw));
+  const double previous_time = f.last_time;
   f.last_xy = s.sole_xy;
   f.last_yaw = s.sole_yaw;
+  f.last_time = time;
   if (count) f.total_travel += travel;
-  if (s.contact && !std::isnan(s.lowest_z)) {
-    ++f.stance_z[static_cast<size_t>(HeightBin(s.lowest_z))];
-    ++f.stance_samples;
-  }
-  // An interval between two samples is stance when the foot is in contact at both its ends.
-  if (f.air) {
-    if (!s.contact) {
-      f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
-      return false;
-    }
-    f.air = false;
-    f.last_on_time = time;
-    if (!count) return false;
-    ++f.touchdowns;
-    ++f.peak_z[static_cast<size_t>(HeightBin(f.swing_peak_z))];
-    f.max_peak_z = f.touchdowns == 1 ? f.swing_peak_z : std::max(f.max_peak_z, f.swing_peak_z);
-    return true;
-  }
-  if (s.contact) {
-    if (f.pending) Resolve(f, other, /*to_air=*/false);
-    if (count) {
-      f.stance_travel += travel;
-      f.stance_yaw += turn;
-    }
-    f.last_on_time = time;
-    return false;
-  }
-  if (!f.pending) {
-    f.pending = true;
-    f.swing_peak_z = s.lowest_z;
-  } else {
-    f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
-  }
-  if (count) {
+  if (s.contact) AddStance(f, s.lowest_z);
+  auto hold = [&] {  // a pending sample: booked when the foot's state is decided
+    if (!count) return;
     f.pending_travel += travel;
     f.pending_yaw += turn;
+  };
+  if (s.contact) f.last_on_time = time;
+  if (!f.air) {
+    if (s.contact) {
+      if (f.pending) Resolve(f, other, /*contact=*/true);
+      // An interval between two samples is stance when the foot is in contact at both ends.
+      if (count) {
+        f.stance_travel += travel;
+        f.stance_yaw += turn;
+      }
+      return false;
+    }
+    if (!f.pending) {
+      f.pending = true;
+      f.swing_peak_z = s.lowest_z;
+    }
+    f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
+    hold();
+    if (time - f.last_on_time >= C::kAirSeconds - C::kTimeEpsilon) Resolve(f, other, false);
+    return false;
   }
-  if (time - f.last_on_time >= C::kAirSeconds - C::kTimeEpsilon) Resolve(f, other, true);
-  return false;
+  // In the air.
+  f.swing_peak_z = std::max(f.swing_peak_z, s.lowest_z);
+  if (!f.pending) {
+    if (!s.contact) return false;
+    // The first contact: its interval was swing; what follows is pending until it lasts.
+    f.pending = true;
+    f.land_from = previous_time;
+  } else if (!s.contact) {
+    hold();
+    if (time - f.last_on_time >= C::kAirSeconds - C::kTimeEpsilon) {
+      Resolve(f, other, false);
+      if (count) ++f.scuffs;
+    }
+    return false;
+  } else {
+    hold();
+  }
+  if (time - f.land_from < C::kStanceSeconds - C::kTimeEpsilon) return false;
+  Resolve(f, other, true);
+  if (!count) return false;
+  ++f.touchdowns;
+  ++f.peak_z[static_cast<size_t>(HeightBin(f.swing_peak_z))];
+  f.max_peak_z = f.touchdowns == 1 ? f.swing_peak_z : std::max(f.max_peak_z, f.swing_peak_z);
+  return true;
 }
 
 void GaitTracker::Add(const GaitSample& s) {
@@ -110,11 +130,8 @@ void GaitTracker::Add(const GaitSample& s) {
     for (auto [f, fs] : {std::pair{&left_, &s.left}, std::pair{&right_, &s.right}}) {
       f->last_xy = fs->sole_xy;
       f->last_yaw = fs->sole_yaw;
-      f->last_on_time = s.time;
-      if (fs->contact && !std::isnan(fs->lowest_z)) {
-        ++f->stance_z[static_cast<size_t>(HeightBin(fs->lowest_z))];
-        ++f->stance_samples;
-      }
+      f->last_on_time = f->last_time = s.time;
+      if (fs->contact) AddStance(*f, fs->lowest_z);
     }
     return;
   }
@@ -156,11 +173,15 @@ GaitFigures GaitTracker::Figures() const {
   GaitFigures g;
   g.controller_seconds = started_ ? last_time_ - controller_start_ : 0;
   for (auto [out, f] : {std::pair{&g.left, &left_}, std::pair{&g.right, &right_}}) {
-    // A foot still pending at the end never reached kAirSeconds in the air: stance.
-    const double stance_travel = f->stance_travel + (f->pending ? f->pending_travel : 0);
+    // A sample still pending at the end keeps the foot's state before it: a lift-off that
+    // has not lasted is stance, a landing that has not lasted is swing.
+    const bool held = f->pending && !f->air;
+    const double stance_travel = f->stance_travel + (held ? f->pending_travel : 0);
     out->touchdowns = f->touchdowns;
+    out->scuffs = f->scuffs;
     out->steps_per_second = g.controller_seconds > 0 ? f->touchdowns / g.controller_seconds : 0;
     out->stance_height_m = HistogramMedian(f->stance_z, f->stance_samples);
+    out->deepest_m = f->deepest;
     if (f->touchdowns > 0) {
       out->median_clearance_m =
           std::max(0.0, HistogramMedian(f->peak_z, static_cast<uint64_t>(f->touchdowns)) -
@@ -168,14 +189,15 @@ GaitFigures GaitTracker::Figures() const {
       out->max_clearance_m = std::max(0.0, f->max_peak_z - out->stance_height_m);
     }
     out->slip = f->total_travel >= C::kMinTravelM ? stance_travel / f->total_travel : 0;
-    out->stance_yaw_deg = Degrees(f->stance_yaw + (f->pending ? f->pending_yaw : 0));
+    out->stance_yaw_deg = Degrees(f->stance_yaw + (held ? f->pending_yaw : 0));
   }
   g.touchdowns = left_.touchdowns + right_.touchdowns;
   g.alternation = g.touchdowns >= 2 ? static_cast<double>(alternations_) / (g.touchdowns - 1) : 0;
   double both = double_support_;
-  if (left_.pending) both += left_.pending_double;
-  if (right_.pending) both += right_.pending_double;
-  if (left_.pending && right_.pending) both += pending_both_;
+  const bool l_held = left_.pending && !left_.air, r_held = right_.pending && !right_.air;
+  if (l_held) both += left_.pending_double;
+  if (r_held) both += right_.pending_double;
+  if (l_held && r_held) both += pending_both_;
   g.double_support = g.controller_seconds > 0 ? both / g.controller_seconds : 0;
   g.max_hip_drop_m = max_drop_;
   g.max_tilt_deg = Degrees(std::acos(std::clamp(max_tilt_cos_, -1.0, 1.0)));
@@ -202,8 +224,10 @@ GaitFigures Combine(const std::vector<GaitFigures>& all, Reduce reduce) {
                                    &FootFigures::slip, &FootFigures::stance_yaw_deg}) {
       out.*foot.*m = over([&](const GaitFigures& g) { return g.*foot.*m; });
     }
-    (out.*foot).touchdowns = static_cast<int>(std::lround(
-        over([&](const GaitFigures& g) { return static_cast<double>((g.*foot).touchdowns); })));
+    for (int FootFigures::*m : {&FootFigures::touchdowns, &FootFigures::scuffs}) {
+      out.*foot.*m = static_cast<int>(
+          std::lround(over([&](const GaitFigures& g) { return static_cast<double>(g.*foot.*m); })));
+    }
   }
   for (double GaitFigures::*m :
        {&GaitFigures::alternation, &GaitFigures::double_support, &GaitFigures::max_hip_drop_m,

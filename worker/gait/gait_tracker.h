@@ -20,6 +20,11 @@ struct GaitConstants {
   // last sample with the flag on): the flag of a loaded sole flickers off for 10-20 ms under
   // ODE's soft contact, and such a flicker is not a step.
   static constexpr double kAirSeconds = 0.040;
+  // A foot in the air lands once it has been in contact this long (seconds, from its last
+  // sample in the air, gaps shorter than kAirSeconds included); a shorter contact is a scuff
+  // of the swing. The shipped forward gaits' stances last 240-300 ms, their mid-swing taps
+  // 20-80 ms (deploy/gaits, measured in docs/gait-figures.md).
+  static constexpr double kStanceSeconds = 0.100;
   // Guards the comparison against the rounding of summed step lengths (0.01 * 4 != 0.04).
   static constexpr double kTimeEpsilon = 1e-9;
   // Histograms of a sole's lowest-point z (stance height, swing peaks): bin width and range,
@@ -52,11 +57,13 @@ struct GaitSample {
 };
 
 struct FootFigures {
-  int touchdowns = 0;             // contacts after >= kAirSeconds in the air (controller phase)
+  int touchdowns = 0;  // landings (>= kStanceSeconds) after >= kAirSeconds in the air
+  int scuffs = 0;      // contacts in a swing shorter than kStanceSeconds (controller phase)
   double steps_per_second = 0;    // touchdowns over the controller phase's seconds
   double median_clearance_m = 0;  // of the touchdowns' swings, above the stance height; 0: none
   double max_clearance_m = 0;
   double stance_height_m = 0;  // median lowest-point z over the samples with the flag on
+  double deepest_m = 0;        // lowest lowest-point z of those samples (soft contact's sink)
   double slip = 0;             // share of the sole centre's travel made while in contact
   double stance_yaw_deg = 0;   // sum of |yaw change| of the sole while in contact
 };
@@ -84,19 +91,23 @@ class GaitTracker {
 
  private:
   struct Foot {
-    // Debounced state: in the air once the flag has been off kAirSeconds; until then the
-    // samples since the last flag-on are "pending" and their travel, yaw and height are kept
-    // apart, to be booked as stance (a flicker) or as the swing's start (a lift-off).
+    // Debounced state. A foot in stance is in the air once its flag has been off kAirSeconds;
+    // a foot in the air lands once it has been in contact kStanceSeconds. Until either is
+    // decided the samples are "pending": their travel, turn and double support are kept
+    // apart, to be booked as stance (a flicker, a landing) or as swing (a lift-off, a scuff).
     bool air = false;
     bool pending = false;
     double last_on_time = 0;
+    double land_from = 0;  // the last sample in the air before a pending landing
+    double last_time = 0;
     double swing_peak_z = 0;  // highest lowest-point z of the current air phase (pending incl.)
     double pending_travel = 0, pending_yaw = 0;
     double stance_travel = 0, total_travel = 0, stance_yaw = 0;
-    int touchdowns = 0;
+    int touchdowns = 0, scuffs = 0;
     std::array<uint32_t, GaitConstants::kHeightBins> stance_z{};  // flag-on samples
     std::array<uint32_t, GaitConstants::kHeightBins> peak_z{};    // one per touchdown
     uint32_t stance_samples = 0;
+    double deepest = 0;
     double max_peak_z = 0;
     Eigen::Vector2d last_xy = Eigen::Vector2d::Zero();
     double last_yaw = 0;
@@ -106,7 +117,8 @@ class GaitTracker {
   };
   // Returns true when this sample ended an air phase (a touchdown).
   bool Update(Foot& f, const FootSample& s, double time, bool count);
-  void Resolve(Foot& f, Foot& other, bool to_air);
+  void Resolve(Foot& f, Foot& other, bool contact);
+  static void AddStance(Foot& f, double z);
 
   bool started_ = false;
   GaitSample first_;
