@@ -493,6 +493,30 @@ TEST(Floor, BoxFrictionModelStands) {
 
 // --- any URDF of boxes, cylinders and spheres ----------------------------------------------
 
+// The soles the gait figures read (worker/gait): on the floor at the start, the sole centres
+// are feet_midpoint()'s, the lowest point is the sole's bottom, and once loaded it sinks below
+// the plane (soft contact) without the readout moving any body.
+TEST(BioloidWorld, SolesLowestPointsAndHeadings) {
+  auto w = Make(DefaultSetup(), kBioloid);
+  ASSERT_TRUE(w);
+  const World::Sole l = w->left_sole(), r = w->right_sole();
+  EXPECT_NEAR(l.lowest_z, 0.0, 1e-9);
+  EXPECT_NEAR(r.lowest_z, 0.0, 1e-9);
+  EXPECT_NEAR(l.yaw, 0.0, 1e-9);
+  EXPECT_LT((0.5 * (l.center + r.center) - w->feet_midpoint()).norm(), 1e-12);
+  EXPECT_GT(l.center.y(), r.center.y());  // +y is the robot's left
+  std::vector<double> zeros(w->num_servos(), 0.0);
+  w->SetTargets(zeros);
+  for (int i = 0; i < 100; ++i) w->Step();
+  const std::vector<double> before = w->StateVector();
+  const World::Sole loaded = w->left_sole();
+  EXPECT_EQ(w->StateVector(), before);
+  EXPECT_LT(loaded.lowest_z, 0.0);
+  EXPECT_GT(loaded.lowest_z, -0.002);
+  // A tilted box's lowest point is its lowest corner, below its centre's "bottom" face.
+  EXPECT_LE(loaded.lowest_z, loaded.center.z() - 0.0045 + 1e-12);
+}
+
 TEST(SmallRobot, SimulatesAndRestsOnTheFloor) {
   auto w = Make(DefaultSetup(), kData + "small_robot.urdf");
   ASSERT_TRUE(w);

@@ -13,11 +13,32 @@
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
+#include "worker/gait/gait_json.h"
 
 namespace simloid::cli {
 namespace {
 
 // Without --genome the controller's own initial values are played (all zeros for most).
+
+// The gait figures in four lines (docs/gait-figures.md); lengths in mm, angles in degrees.
+void PrintGait(const gait::GaitFigures& g) {
+  const gait::FootFigures &l = g.left, &r = g.right;
+  std::printf(
+      "touchdowns     L %d  R %d  (%.2f, %.2f steps/s)  alternation %.2f  "
+      "double support %.0f %%\n",
+      l.touchdowns, r.touchdowns, l.steps_per_second, r.steps_per_second, g.alternation,
+      100 * g.double_support);
+  std::printf(
+      "clearance      L %.1f mm (max %.1f)  R %.1f mm (max %.1f)  above stance at %.1f, "
+      "%.1f mm\n",
+      1e3 * l.median_clearance_m, 1e3 * l.max_clearance_m, 1e3 * r.median_clearance_m,
+      1e3 * r.max_clearance_m, 1e3 * l.stance_height_m, 1e3 * r.stance_height_m);
+  std::printf("slip           L %.0f %%  R %.0f %%  stance yaw L %.0f deg  R %.0f deg\n",
+              100 * l.slip, 100 * r.slip, l.stance_yaw_deg, r.stance_yaw_deg);
+  std::printf("body           hip drop %.1f mm  tilt %.1f deg  init phase %.1f mm, %.1f deg\n",
+              1e3 * g.max_hip_drop_m, g.max_tilt_deg, 1e3 * g.init_displacement_m, g.init_yaw_deg);
+}
+
 }  // namespace
 
 int RunEval(const EvalOptions& o) {
@@ -96,6 +117,8 @@ int RunEval(const EvalOptions& o) {
     v["cost_of_transport"] = result->cost_of_transport;  // null when it did not move
     v["torque_saturation"] = result->torque_saturation;
     v["task_fitness"] = result->task_fitness;
+    // With episodes K > 1: each figure's mean over the K episodes.
+    v["gait"] = gait::GaitFiguresJson(result->gait);
     if (!episode_fitness.empty()) {
       Json all = Json::array();
       for (double f : episode_fitness) all.push_back(f);
@@ -119,6 +142,7 @@ int RunEval(const EvalOptions& o) {
     std::printf("energy         %.3f J (cost of transport %.3f)\n", result->energy_j,
                 result->cost_of_transport);
     std::printf("at torque cap  %.1f %% of servo-steps\n", 100 * result->torque_saturation);
+    PrintGait(result->gait);
     for (size_t k = 0; k < episode_fitness.size(); ++k)
       std::printf("episode %-6zu %.17g\n", k, episode_fitness[k]);
     std::printf("wall seconds   %.3f\n", result->wall_seconds);

@@ -15,6 +15,7 @@
 #include "worker/controllers/controller_registry.h"
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
+#include "worker/gait/gait_json.h"
 
 namespace simloid::cli {
 namespace {
@@ -67,6 +68,7 @@ int RunRobustness(const RobustnessOptions& o) {
   }
   std::vector<double> fitness;
   std::vector<std::string> reasons;  // per trial, "" = no abort
+  std::vector<gait::GaitFigures> gaits;
   std::map<std::string, int> aborts;
   int clean = 0;
   double wall = 0;
@@ -91,6 +93,7 @@ int RunRobustness(const RobustnessOptions& o) {
     }
     fitness.push_back(r->fitness);
     reasons.push_back(r->aborted ? r->abort_reason : "");
+    gaits.push_back(r->gait);
     wall += r->wall_seconds;
     if (r->aborted) {
       ++aborts[r->abort_reason];
@@ -123,6 +126,11 @@ int RunRobustness(const RobustnessOptions& o) {
     Json why = Json::array();
     for (const auto& reason : reasons) why.push_back(reason);
     v["abort_reasons"] = why;
+    // Per trial, and each figure's median over the trials (docs/gait-figures.md).
+    Json gait = Json::array();
+    for (const auto& g : gaits) gait.push_back(gait::GaitFiguresJson(g));
+    v["gait"] = gait;
+    v["gait_median"] = gait::GaitFiguresJson(gait::MedianGaitFigures(gaits));
     v["setup"] = setup->name();
     v["suite"] = o.suite_path;
     v["wall_seconds"] = wall;
@@ -135,6 +143,12 @@ int RunRobustness(const RobustnessOptions& o) {
                 mean, sorted.front(), Quantile(sorted, 0.1), Quantile(sorted, 0.5),
                 Quantile(sorted, 0.9), sorted.back());
     std::printf("without abort  %.0f %%\n", 100 * no_abort);
+    const gait::GaitFigures m = gait::MedianGaitFigures(gaits);
+    std::printf(
+        "gait median    touchdowns L %d R %d  clearance L %.1f R %.1f mm  alternation "
+        "%.2f  slip L %.0f R %.0f %%\n",
+        m.left.touchdowns, m.right.touchdowns, 1e3 * m.left.median_clearance_m,
+        1e3 * m.right.median_clearance_m, m.alternation, 100 * m.left.slip, 100 * m.right.slip);
     for (const auto& [reason, n] : aborts)
       std::printf("aborted        %d x %s\n", n, reason.c_str());
     std::printf("build          %s\n", build::kBuildId);

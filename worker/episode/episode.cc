@@ -132,6 +132,7 @@ void EpisodeRunner::Start() {
   // at the end of the init phase) for results from before it.
   if (!score_after_init_ || init_steps_ == 0) task_->Begin(Observe());
   start_feet_ = world_->feet_midpoint();
+  TrackGait();
   world_->SetTargets(targets_);
 }
 
@@ -213,6 +214,31 @@ void EpisodeRunner::SendTargets() {
   world_->SetTargets(in_flight_[in_flight_next_]);
 }
 
+// One sample of the gait figures per physics step, after the step (a sample is in the
+// controller phase when the step that led to it was). Reads poses only: no physics state moves.
+void EpisodeRunner::TrackGait() {
+  gait::GaitSample s;
+  s.time = static_cast<double>(step_) * step_seconds_;
+  s.controller_phase = step_ > init_steps_;
+  const sim::World::Sole left = world_->left_sole(), right = world_->right_sole();
+  auto foot = [](const sim::World::Sole& sole, bool contact) {
+    gait::FootSample f;
+    f.contact = contact;
+    f.lowest_z = sole.lowest_z;
+    f.sole_xy = sole.center.head<2>();
+    f.sole_yaw = sole.yaw;
+    return f;
+  };
+  s.left = foot(left, world_->left_foot_contact());
+  s.right = foot(right, world_->right_foot_contact());
+  s.midpoint_xy = 0.5 * (s.left.sole_xy + s.right.sole_xy);
+  s.hip_height = world_->hip_position().z();
+  const Eigen::Matrix3d r = world_->hip_rotation();
+  s.up_axis = r.col(2);
+  s.pelvis_yaw = Yaw(r);
+  gait_.Add(s);
+}
+
 void EpisodeRunner::AccumulateCost() {
   for (int i = 0; i < world_->num_servos(); ++i) {
     const double p = world_->motor_torque(i) * world_->present_speed_rad_s(i);
@@ -247,6 +273,7 @@ bool EpisodeRunner::Step() {
     abort_reason_ = "unstable";
     return false;
   }
+  TrackGait();
   if (score_after_init_ && step_ == init_steps_) task_->Begin(Observe());
   if (!score_after_init_ || step_ > init_steps_) {
     TaskObservation o = Observe();
@@ -291,6 +318,7 @@ EpisodeResult EpisodeRunner::result() const {
   r.aborted = aborted_;
   r.abort_reason = abort_reason_;
   r.wall_seconds = Seconds(std::chrono::steady_clock::now() - wall_start_);
+  r.gait = gait_.Figures();
   return r;
 }
 
@@ -402,6 +430,7 @@ Result<GenomeEvaluation> EvaluateGenome(const Setup& setup, std::span<const doub
   GenomeEvaluation out;
   const uint32_t k_total = std::max(1u, setup.evaluation().episodes());
   std::vector<double> fitness;
+  std::vector<gait::GaitFigures> gait;
   EpisodeResult& a = out.aggregate;
   for (uint32_t k = 0; k < k_total; ++k) {
     auto r = RunEpisode(setup, genome, EvaluationEpisodeSeed(episode_seed, k));
@@ -419,9 +448,11 @@ Result<GenomeEvaluation> EvaluateGenome(const Setup& setup, std::span<const doub
     a.cost_of_transport += r->cost_of_transport / k_total;
     a.torque_saturation += r->torque_saturation / k_total;
     a.task_fitness += r->task_fitness / k_total;
+    gait.push_back(r->gait);
     out.episodes.push_back(std::move(*r));
   }
   a.fitness = k_total == 1 ? fitness.front() : AggregateFitness(setup.evaluation(), fitness);
+  a.gait = gait::MeanGaitFigures(gait);
   return out;
 }
 

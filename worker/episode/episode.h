@@ -10,6 +10,7 @@
 
 #include "common/status.h"
 #include "proto/setup.pb.h"
+#include "worker/gait/gait_tracker.h"
 
 namespace simloid {
 
@@ -30,6 +31,9 @@ struct EpisodeResult {
   double cost_of_transport = 0;
   double torque_saturation = 0;
   double task_fitness = 0;  // the task's score before task.energy_penalty_per_j
+  // Whether the motion was walking (issue 32; docs/gait-figures.md): touchdowns, clearance,
+  // slip, alternation, from every physics step. Reading them changes no fitness bit.
+  gait::GaitFigures gait;
 };
 
 class ReplayRecorder;
@@ -48,7 +52,8 @@ Result<EpisodeResult> RunEpisode(const Setup& setup, std::span<const double> gen
 // Robust fitness (setup.evaluation, issue 7): a genome's K episodes and their aggregate.
 struct GenomeEvaluation {
   // fitness: the aggregate; steps, sim and wall seconds: summed; aborted: any episode; the
-  // abort reason and costs: the first aborted episode's reason, the episodes' mean cost.
+  // abort reason and costs: the first aborted episode's reason, the episodes' mean cost; gait:
+  // each figure's mean over the episodes (gait::MeanGaitFigures, counts rounded).
   EpisodeResult aggregate;
   std::vector<EpisodeResult> episodes;  // in k order
 };

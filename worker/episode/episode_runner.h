@@ -77,6 +77,7 @@ class EpisodeRunner {
   void UpdateController();
   void SendTargets();
   void AccumulateCost();
+  void TrackGait();
 
   Setup setup_;
   std::shared_ptr<const sim::RobotModel> model_;
@@ -114,6 +115,7 @@ class EpisodeRunner {
   Eigen::Vector3d start_feet_ = Eigen::Vector3d::Zero();
   double weight_n_ = 0;
   double energy_penalty_ = 0;
+  gait::GaitTracker gait_;  // fed after every step (and at t = 0); reads the world only
   bool weight_aborted_by_time_ = false;
   bool done_ = false;
   bool aborted_ = false;

@@ -363,6 +363,7 @@ struct World::Impl {
     return BodyPose(link_body[link]) * link_in_body[link];
   }
 
+  Sole FootSole(int link) const;
   void BuildFloor();
   Status BuildRobot();
 };
@@ -829,6 +830,61 @@ Eigen::Vector3d World::feet_midpoint() const {
   };
   return 0.5 * (sole(im.l_foot) + sole(im.r_foot));
 }
+
+namespace {
+
+// The lowest world z of one collision shape at `pose` (the link's).
+double LowestZ(const Shape& s, const Eigen::Isometry3d& pose) {
+  const Eigen::Isometry3d p = pose * s.origin;
+  const double cz = p.translation().z();
+  switch (s.type) {
+    case Shape::Type::kBox: {
+      // The box's half extent along world z: sum of its half edges' z components.
+      const Eigen::Vector3d zrow = p.linear().row(2).transpose();
+      return cz - 0.5 * (std::abs(zrow.x()) * s.size.x() + std::abs(zrow.y()) * s.size.y() +
+                         std::abs(zrow.z()) * s.size.z());
+    }
+    case Shape::Type::kSphere: return cz - s.radius;
+    case Shape::Type::kCylinder: {
+      const double az = std::abs(p.linear()(2, 2));  // the axis's z component
+      return cz - 0.5 * s.length * az - s.radius * std::sqrt(std::max(0.0, 1 - az * az));
+    }
+  }
+  return cz;
+}
+
+}  // namespace
+
+World::Sole World::Impl::FootSole(int link) const {
+  Sole out;
+  if (link < 0 || model->links()[link].collisions.empty()) {
+    out.center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    out.yaw = out.lowest_z = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  const auto& shapes = model->links()[link].collisions;
+  const Eigen::Isometry3d pose = LinkPose(link);
+  // The sole as feet_midpoint() picks it: the box whose bottom (ignoring tilt) is lowest.
+  const Shape* sole = &shapes.front();
+  out.center = pose * sole->origin.translation();
+  double low = out.center.z();
+  out.lowest_z = std::numeric_limits<double>::infinity();
+  for (const Shape& s : shapes) {
+    out.lowest_z = std::min(out.lowest_z, LowestZ(s, pose));
+    Eigen::Vector3d c = pose * s.origin.translation();
+    if (s.type == Shape::Type::kBox && c.z() - 0.5 * s.size.z() < low) {
+      low = c.z() - 0.5 * s.size.z();
+      out.center = c;
+      sole = &s;
+    }
+  }
+  const Eigen::Matrix3d r = pose.linear() * sole->origin.linear();
+  out.yaw = std::atan2(r(1, 0), r(0, 0));
+  return out;
+}
+
+World::Sole World::left_sole() const { return impl_->FootSole(impl_->l_foot); }
+World::Sole World::right_sole() const { return impl_->FootSole(impl_->r_foot); }
 
 bool World::left_foot_contact() const { return impl_->left_contact; }
 bool World::right_foot_contact() const { return impl_->right_contact; }

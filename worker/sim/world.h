@@ -104,6 +104,16 @@ class World {
   Eigen::Vector3d feet_midpoint() const;         // midpoint of both feet centres
   bool left_foot_contact() const;
   bool right_foot_contact() const;
+  // A foot's sole for the gait figures (worker/gait): the centre of the sole (the foot's lowest
+  // box, as feet_midpoint() picks it) and its heading, and the world z of the lowest point of
+  // any of the foot's collision shapes. Read from the bodies' poses; changes nothing.
+  struct Sole {
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    double yaw = 0;       // rad, of the sole box's x axis about world z
+    double lowest_z = 0;  // m; loaded soles sit below 0 (soft contact)
+  };
+  Sole left_sole() const;
+  Sole right_sole() const;
   Eigen::Vector3d center_of_mass() const;
   double shoulder_height() const;  // mean height of the shoulder pitch axes
 

@@ -1,0 +1,142 @@
+// Gait figures of shipped gaits played through RunEpisode: the steered forward gait steps with
+// both feet in turn, the turning gait spins without lifting its left foot, and tracking the
+// gait changes no fitness bit (the figures the gaits' headers record, also checked by
+// tests/episode's ShippedEvolvedGaitsReplayTheirHeaders).
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/json_io.h"
+#include "common/seeds.h"
+#include "common/setup_loader.h"
+#include "worker/controllers/controller_registry.h"
+#include "worker/episode/episode.h"
+
+namespace simloid {
+namespace {
+
+EpisodeResult Play(const std::string& setup_file, const std::string& genome_file,
+                   std::vector<std::string> overrides = {}) {
+  auto setup = LoadSetup(
+      {std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/" + setup_file, std::move(overrides)});
+  EXPECT_TRUE(setup.ok()) << (setup.ok() ? "" : setup.error().message);
+  if (!setup.ok()) return {};
+  auto genome =
+      ReadGenomeForSetup(*setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + genome_file);
+  EXPECT_TRUE(genome.ok()) << (genome.ok() ? "" : genome.error().message);
+  if (!genome.ok()) return {};
+  auto r = RunEpisode(*setup, *genome, EpisodeSeed(setup->seed(), false, 0));
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return r.ok() ? *r : EpisodeResult{};
+}
+
+TEST(GaitEpisode, SteeredForwardGaitSteps) {
+  const EpisodeResult r = Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome");
+  EXPECT_FALSE(r.aborted) << r.abort_reason;
+  // The fitness its header and tests/episode record, bit for bit: tracking changed nothing.
+  EXPECT_EQ(r.fitness, 2.2415923775695488);
+  const gait::GaitFigures& g = r.gait;
+  EXPECT_GE(g.left.median_clearance_m, 0.005);
+  EXPECT_GE(g.right.median_clearance_m, 0.005);
+  EXPECT_GE(g.alternation, 0.8);
+  EXPECT_GE(g.left.touchdowns, 5);
+  EXPECT_GE(g.right.touchdowns, 5);
+  EXPECT_NEAR(g.controller_seconds, 10.0, 1e-9);
+}
+
+TEST(GaitEpisode, TurningGaitSpinsWithoutLiftingItsLeftFoot) {
+  const EpisodeResult r = Play("cma-turn-sine.pbtxt", "turn-sine.genome");
+  EXPECT_FALSE(r.aborted) << r.abort_reason;
+  EXPECT_EQ(r.fitness, 1899.9153999001583);
+  const gait::GaitFigures& g = r.gait;
+  EXPECT_EQ(g.left.touchdowns, 0);
+  EXPECT_LT(g.left.median_clearance_m, 0.005);
+  EXPECT_LT(g.alternation, 0.8);
+  // It turns on its soles: hundreds of degrees of stance yaw.
+  EXPECT_GT(g.left.stance_yaw_deg, 360);
+}
+
+// The 25 s gait's 4.79 m are made without a step: both soles stay on the floor and skate
+// (issue 32: nothing but these figures says so).
+TEST(GaitEpisode, The25SecondGaitSkates) {
+  const EpisodeResult r =
+      Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", {"task.episode_seconds=25"});
+  EXPECT_EQ(r.fitness, 4.7873336813309209);
+  const gait::GaitFigures& g = r.gait;
+  EXPECT_LE(g.touchdowns, 2);
+  EXPECT_LT(g.left.median_clearance_m, 0.002);
+  EXPECT_LT(g.right.median_clearance_m, 0.002);
+  EXPECT_GT(g.left.slip, 0.9);
+  EXPECT_GT(g.double_support, 0.9);
+}
+
+Json RunJson(const std::string& cmd) {
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  if (!p) return Json::object();
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p.get())) > 0) out.append(buf, n);
+  auto parsed = ParseJson(out);
+  EXPECT_TRUE(parsed.ok()) << cmd << " printed: " << out;
+  return parsed.ok() ? *parsed : Json::object();
+}
+
+void ExpectGaitObject(const Json& g, const std::string& where) {
+  ASSERT_TRUE(g.is_object()) << where;
+  for (const char* key :
+       {"touchdowns", "alternation", "double_support", "left", "right", "max_hip_drop_m",
+        "max_tilt_deg", "init_displacement_m", "init_yaw_deg", "controller_seconds"})
+    EXPECT_TRUE(g.contains(key)) << where << ": " << key;
+  for (const char* foot : {"left", "right"})
+    for (const char* key :
+         {"touchdowns", "scuffs", "steps_per_second", "median_clearance_m", "max_clearance_m",
+          "stance_height_m", "deepest_m", "slip", "stance_yaw_deg"})
+      EXPECT_TRUE(g.contains(foot) && g.at(foot).contains(key)) << where << ": " << foot << key;
+}
+
+// eval --json, robustness --json and the replay header carry the figures, next to the keys
+// scripts parse, which stay as they were.
+TEST(GaitReport, EvalRobustnessAndReplayCarryTheFigures) {
+  const std::string src = SIMLOID_SOURCE_DIR;
+  const std::string replay = testing::TempDir() + "gait-replay.json";
+  std::remove(replay.c_str());
+  const std::string setup = " --setup " + src + "/deploy/setups/steer-sine-n2.pbtxt --genome " +
+                            src + "/deploy/gaits/forward-sine-n2-steer.genome";
+  Json e = RunJson(std::string(EVO_WORKER_PATH) + " eval --json" + setup + " --replay " + replay);
+  for (const char* key : {"fitness", "sim_seconds", "steps", "aborted", "abort_reason"})
+    EXPECT_TRUE(e.contains(key)) << key;
+  ASSERT_TRUE(e.contains("gait"));
+  ExpectGaitObject(e.at("gait"), "eval");
+  EXPECT_EQ(e.at("fitness").get<double>(), 2.2415923775695488);
+  EXPECT_GE(e.at("gait").at("alternation").get<double>(), 0.8);
+
+  std::ifstream in(replay);
+  ASSERT_TRUE(in) << replay;
+  std::stringstream text;
+  text << in.rdbuf();
+  auto doc = ParseJson(text.str());
+  ASSERT_TRUE(doc.ok()) << doc.error().message;
+  EXPECT_EQ(doc->at("version").get<int>(), 1);
+  ASSERT_TRUE(doc->contains("gait"));
+  ExpectGaitObject(doc->at("gait"), "replay");
+  EXPECT_EQ(DumpJson(doc->at("gait")), DumpJson(e.at("gait")));
+
+  Json r =
+      RunJson(std::string(EVO_WORKER_PATH) + " robustness --json --trials 3" + setup +
+              " --set task.episode_seconds=2 --suite " + src + "/deploy/suites/standard.pbtxt");
+  for (const char* key : {"trials", "fitness", "q50", "abort_reasons"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  ASSERT_TRUE(r.contains("gait") && r.contains("gait_median"));
+  ASSERT_EQ(r.at("gait").size(), 3u);
+  for (const auto& g : r.at("gait")) ExpectGaitObject(g, "robustness trial");
+  ExpectGaitObject(r.at("gait_median"), "robustness median");
+}
+
+}  // namespace
+}  // namespace simloid
