@@ -75,6 +75,32 @@ TEST(GaitEpisode, The25SecondGaitSkates) {
   EXPECT_GT(g.double_support, 0.9);
 }
 
+// A genome's K episodes: the aggregate carries each figure's mean over them.
+TEST(GaitEpisode, EvaluateGenomeAveragesTheEpisodesFigures) {
+  auto setup = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/steer-sine-n2.pbtxt",
+                          {"task.episode_seconds=2", "evaluation.episodes=3"}});
+  ASSERT_TRUE(setup.ok()) << setup.error().message;
+  auto suite = LoadSetup({std::string(SIMLOID_SOURCE_DIR) + "/deploy/suites/standard.pbtxt", {}});
+  ASSERT_TRUE(suite.ok()) << suite.error().message;
+  *setup->mutable_randomization() = suite->randomization();
+  auto genome = ReadGenomeForSetup(
+      *setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/forward-sine-n2-steer.genome");
+  ASSERT_TRUE(genome.ok()) << genome.error().message;
+  auto all = EvaluateGenome(*setup, *genome, EpisodeSeed(setup->seed(), false, 0));
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  ASSERT_EQ(all->episodes.size(), 3u);
+  std::vector<gait::GaitFigures> each;
+  for (const auto& e : all->episodes) each.push_back(e.gait);
+  // The worlds differ, so the mean is not one episode's figure.
+  EXPECT_NE(each[0].left.slip, each[1].left.slip);
+  const gait::GaitFigures mean = gait::MeanGaitFigures(each);
+  EXPECT_EQ(all->aggregate.gait.left.slip, mean.left.slip);
+  EXPECT_EQ(all->aggregate.gait.right.median_clearance_m, mean.right.median_clearance_m);
+  EXPECT_EQ(all->aggregate.gait.touchdowns, mean.touchdowns);
+  EXPECT_NEAR(all->aggregate.gait.left.slip,
+              (each[0].left.slip + each[1].left.slip + each[2].left.slip) / 3, 1e-15);
+}
+
 Json RunJson(const std::string& cmd) {
   std::string out;
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);

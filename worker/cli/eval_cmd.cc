@@ -24,10 +24,10 @@ namespace {
 void PrintGait(const gait::GaitFigures& g) {
   const gait::FootFigures &l = g.left, &r = g.right;
   std::printf(
-      "touchdowns     L %d  R %d  (%.2f, %.2f steps/s)  alternation %.2f  "
+      "touchdowns     L %d  R %d  (%.2f, %.2f steps/s)  scuffs L %d  R %d  alternation %.2f  "
       "double support %.0f %%\n",
-      l.touchdowns, r.touchdowns, l.steps_per_second, r.steps_per_second, g.alternation,
-      100 * g.double_support);
+      l.touchdowns, r.touchdowns, l.steps_per_second, r.steps_per_second, l.scuffs, r.scuffs,
+      g.alternation, 100 * g.double_support);
   std::printf(
       "clearance      L %.1f mm (max %.1f)  R %.1f mm (max %.1f)  above stance at %.1f, "
       "%.1f mm\n",
