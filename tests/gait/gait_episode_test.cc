@@ -71,6 +71,8 @@ TEST(GaitEpisode, The25SecondGaitSkates) {
   EXPECT_LE(g.touchdowns, 2);
   EXPECT_LT(g.left.median_clearance_m, 0.002);
   EXPECT_LT(g.right.median_clearance_m, 0.002);
+  EXPECT_LT(g.left.max_lift_m, 0.003);
+  EXPECT_LT(g.right.max_lift_m, 0.003);
   EXPECT_GT(g.left.slip, 0.9);
   EXPECT_GT(g.double_support, 0.9);
 }
@@ -122,7 +124,7 @@ void ExpectGaitObject(const Json& g, const std::string& where) {
   for (const char* foot : {"left", "right"})
     for (const char* key :
          {"touchdowns", "scuffs", "steps_per_second", "median_clearance_m", "max_clearance_m",
-          "stance_height_m", "deepest_m", "slip", "stance_yaw_deg"})
+          "max_lift_m", "stance_height_m", "deepest_m", "slip", "stance_yaw_deg"})
       EXPECT_TRUE(g.contains(foot) && g.at(foot).contains(key)) << where << ": " << foot << key;
 }
 

@@ -70,6 +70,7 @@ TEST(GaitTracker, CleanAlternatingWalk) {
   // The arch's peak is 20 mm above stance at the samples' resolution (30 samples a swing).
   EXPECT_NEAR(g.left.median_clearance_m, 0.02 * std::sin(std::numbers::pi * 15 / 30), 2 * kBin);
   EXPECT_NEAR(g.right.max_clearance_m, 0.02, 2 * kBin);
+  EXPECT_NEAR(g.left.max_lift_m, 0.02, 2 * kBin);
   EXPECT_NEAR(g.left.stance_height_m, -0.001, kBin);
   // The soles moved only in swing: no slip.
   EXPECT_NEAR(g.left.slip, 0.0, 1e-12);
@@ -103,6 +104,7 @@ TEST(GaitTracker, ShuffleWhoseSolesNeverLeaveContact) {
   EXPECT_EQ(g.touchdowns, 0);
   EXPECT_DOUBLE_EQ(g.left.median_clearance_m, 0.0);
   EXPECT_DOUBLE_EQ(g.right.max_clearance_m, 0.0);
+  EXPECT_NEAR(g.left.max_lift_m, 0.0, kBin);
   EXPECT_DOUBLE_EQ(g.left.steps_per_second, 0.0);
   EXPECT_NEAR(g.left.slip, 1.0, 1e-12);
   EXPECT_NEAR(g.double_support, 1.0, 1e-12);
@@ -120,6 +122,7 @@ TEST(GaitTracker, FlickerShorterThanTheAirTimeIsNoStep) {
   const GaitFigures g = flicker.Run();
   EXPECT_EQ(g.left.touchdowns, 0);
   EXPECT_DOUBLE_EQ(g.left.median_clearance_m, 0.0);
+  EXPECT_NEAR(g.left.max_lift_m, 0.0003, 2 * kBin);  // it rose, but never stepped
   EXPECT_NEAR(g.double_support, 1.0, 1e-12);
   // Off for 4 samples (40 ms from the last flag-on), on for 16: now each gap is a step.
   Trace longer{.steps = 1000, .at = [](int i, GaitSample& s) {

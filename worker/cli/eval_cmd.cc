@@ -29,10 +29,11 @@ void PrintGait(const gait::GaitFigures& g) {
       l.touchdowns, r.touchdowns, l.steps_per_second, r.steps_per_second, l.scuffs, r.scuffs,
       g.alternation, 100 * g.double_support);
   std::printf(
-      "clearance      L %.1f mm (max %.1f)  R %.1f mm (max %.1f)  above stance at %.1f, "
-      "%.1f mm\n",
-      1e3 * l.median_clearance_m, 1e3 * l.max_clearance_m, 1e3 * r.median_clearance_m,
-      1e3 * r.max_clearance_m, 1e3 * l.stance_height_m, 1e3 * r.stance_height_m);
+      "clearance      L %.1f mm (max %.1f, lift %.1f)  R %.1f mm (max %.1f, lift %.1f)  above "
+      "stance at %.1f, %.1f mm\n",
+      1e3 * l.median_clearance_m, 1e3 * l.max_clearance_m, 1e3 * l.max_lift_m,
+      1e3 * r.median_clearance_m, 1e3 * r.max_clearance_m, 1e3 * r.max_lift_m,
+      1e3 * l.stance_height_m, 1e3 * r.stance_height_m);
   std::printf("slip           L %.0f %%  R %.0f %%  stance yaw L %.0f deg  R %.0f deg\n",
               100 * l.slip, 100 * r.slip, l.stance_yaw_deg, r.stance_yaw_deg);
   std::printf("body           hip drop %.1f mm  tilt %.1f deg  init phase %.1f mm, %.1f deg\n",

@@ -11,6 +11,7 @@ Json FootJson(const FootFigures& f) {
   v["steps_per_second"] = f.steps_per_second;
   v["median_clearance_m"] = f.median_clearance_m;
   v["max_clearance_m"] = f.max_clearance_m;
+  v["max_lift_m"] = f.max_lift_m;
   v["stance_height_m"] = f.stance_height_m;
   v["deepest_m"] = f.deepest_m;
   v["slip"] = f.slip;

@@ -66,7 +66,13 @@ bool GaitTracker::Update(Foot& f, const FootSample& s, double time, bool count) 
   f.last_xy = s.sole_xy;
   f.last_yaw = s.sole_yaw;
   f.last_time = time;
-  if (count) f.total_travel += travel;
+  if (count) {
+    f.total_travel += travel;
+    if (!std::isnan(s.lowest_z)) {
+      f.highest = f.any_count ? std::max(f.highest, s.lowest_z) : s.lowest_z;
+      f.any_count = true;
+    }
+  }
   if (s.contact) AddStance(f, s.lowest_z);
   auto hold = [&] {  // a pending sample: booked when the foot's state is decided
     if (!count) return;
@@ -188,6 +194,7 @@ GaitFigures GaitTracker::Figures() const {
                             out->stance_height_m);
       out->max_clearance_m = std::max(0.0, f->max_peak_z - out->stance_height_m);
     }
+    if (f->any_count) out->max_lift_m = std::max(0.0, f->highest - out->stance_height_m);
     out->slip = f->total_travel >= C::kMinTravelM ? stance_travel / f->total_travel : 0;
     out->stance_yaw_deg = Degrees(f->stance_yaw + (held ? f->pending_yaw : 0));
   }
@@ -219,9 +226,10 @@ GaitFigures Combine(const std::vector<GaitFigures>& all, Reduce reduce) {
     return reduce(v);
   };
   for (FootFigures GaitFigures::*foot : {&GaitFigures::left, &GaitFigures::right}) {
-    for (double FootFigures::*m : {&FootFigures::steps_per_second, &FootFigures::median_clearance_m,
-                                   &FootFigures::max_clearance_m, &FootFigures::stance_height_m,
-                                   &FootFigures::slip, &FootFigures::stance_yaw_deg}) {
+    for (double FootFigures::*m :
+         {&FootFigures::steps_per_second, &FootFigures::median_clearance_m,
+          &FootFigures::max_clearance_m, &FootFigures::max_lift_m, &FootFigures::stance_height_m,
+          &FootFigures::slip, &FootFigures::stance_yaw_deg}) {
       out.*foot.*m = over([&](const GaitFigures& g) { return g.*foot.*m; });
     }
     for (int FootFigures::*m : {&FootFigures::touchdowns, &FootFigures::scuffs}) {

@@ -62,6 +62,9 @@ struct FootFigures {
   double steps_per_second = 0;    // touchdowns over the controller phase's seconds
   double median_clearance_m = 0;  // of the touchdowns' swings, above the stance height; 0: none
   double max_clearance_m = 0;
+  // The highest the foot's lowest point rose above the stance height at any controller-phase
+  // sample, touchdown or not: a skating sole's is a millimetre or less.
+  double max_lift_m = 0;
   double stance_height_m = 0;  // median lowest-point z over the samples with the flag on
   double deepest_m = 0;        // lowest lowest-point z of those samples (soft contact's sink)
   double slip = 0;             // share of the sole centre's travel made while in contact
@@ -108,6 +111,8 @@ class GaitTracker {
     std::array<uint32_t, GaitConstants::kHeightBins> peak_z{};    // one per touchdown
     uint32_t stance_samples = 0;
     double deepest = 0;
+    double highest = 0;  // lowest-point z, controller phase
+    bool any_count = false;
     double max_peak_z = 0;
     Eigen::Vector2d last_xy = Eigen::Vector2d::Zero();
     double last_yaw = 0;
