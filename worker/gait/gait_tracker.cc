@@ -14,6 +14,7 @@ double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 double Degrees(double rad) { return rad * 180 / std::numbers::pi; }
 
 int HeightBin(double z) {
+  if (std::isnan(z)) return 0;  // a robot without feet: no height to bin
   const double i = std::floor((z - C::kHeightLowM) / C::kHeightBinM);
   return static_cast<int>(std::clamp(i, 0.0, static_cast<double>(C::kHeightBins - 1)));
 }
