@@ -332,8 +332,51 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
     std::vector<std::string> overrides = {};
   };
   const Shipped shipped[] = {
+      {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.14427473318037043},
+      {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},  // score_init_phase
+      {"cma-turn-sine.pbtxt", "turn-sine.genome", 1898.8057604445871},
+      {"a1-sine-n2.pbtxt",
+       "forward-sine-n2-suite.genome",
+       1.5004830331815588,
+       {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
+      {"a1-sine-n2.pbtxt",
+       "forward-sine-n2-suite-k12.genome",
+       1.4312212445285153,
+       {"task.episode_seconds=10", "controller.sine.half_period_mirror=true"}},
+      {"steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome", 2.252227805052712},
+      {"steer-sine-n2.pbtxt",
+       "forward-sine-n2-steer-25s.genome",
+       4.7915449553301181,
+       {"task.episode_seconds=25"}},
+      {"a3-neural-symmetric.pbtxt",
+       "forward-neural.genome",
+       0.60710425049203531,
+       {"task.episode_seconds=10"}},
+  };
+  for (const Shipped& g : shipped) {
+    simloid::Setup setup = Load(g.setup, g.overrides);
+    auto genome =
+        ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
+    ASSERT_TRUE(genome.ok()) << genome.error().message;
+    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->aborted) << g.genome << ": " << r->abort_reason;
+    EXPECT_EQ(r->fitness, g.fitness) << g.genome;
+  }
+}
+
+// The rule before scores began at the end of the init phase: task.score_init_phase true replays
+// every shipped gait's figure from then to the bit (the figures their headers record), and the
+// sideways gait's init-phase lurch is what the default rule takes away.
+TEST(EpisodeTest, ScoreInitPhaseReplaysTheFiguresFromBeforeTheRule) {
+  struct Old {
+    const char* setup;
+    const char* genome;
+    double fitness;
+    std::vector<std::string> overrides = {};
+  };
+  const Old old[] = {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
-      {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},
       {"cma-turn-sine.pbtxt", "turn-sine.genome", 1899.9153999001583},
       {"a1-sine-n2.pbtxt",
        "forward-sine-n2-suite.genome",
@@ -353,16 +396,44 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
        0.60735830260586765,
        {"task.episode_seconds=10"}},
   };
-  for (const Shipped& g : shipped) {
-    simloid::Setup setup = Load(g.setup, g.overrides);
+  for (const Old& g : old) {
+    std::vector<std::string> overrides = g.overrides;
+    overrides.push_back("task.score_init_phase=true");
+    simloid::Setup setup = Load(g.setup, overrides);
     auto genome =
         ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
     ASSERT_TRUE(genome.ok()) << genome.error().message;
     auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
     ASSERT_TRUE(r.ok()) << r.error().message;
-    EXPECT_FALSE(r->aborted) << g.genome << ": " << r->abort_reason;
     EXPECT_EQ(r->fitness, g.fitness) << g.genome;
   }
+  // The lurch: of its 0.318 m the sideways gait made 0.173 m while blending into its start pose.
+  simloid::Setup setup = Load("cma-sideways-neural.pbtxt");
+  auto genome = ReadGenomeForSetup(
+      setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/sideways-neural.genome");
+  ASSERT_TRUE(genome.ok());
+  auto now = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+  ASSERT_TRUE(now.ok());
+  EXPECT_NEAR(0.31765720805887648 - now->fitness, 0.173, 0.01);
+}
+
+// Under the default rule an episode that ends during the init phase scores 0, whatever the
+// robot covered while blending; counted from t = 0 it keeps that distance.
+TEST(EpisodeTest, AnAbortDuringTheInitPhaseScoresNothing) {
+  // A 7 cm fall limit ends the sideways gait's crouching blend after 0.66 s of its 1 s.
+  simloid::Setup setup = Load("cma-sideways-neural.pbtxt", {"task.fall_drop_m=0.07"});
+  auto genome = ReadGenomeForSetup(
+      setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/sideways-neural.genome");
+  ASSERT_TRUE(genome.ok());
+  auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->aborted);
+  ASSERT_LT(r->sim_seconds, setup.task().init_seconds());
+  EXPECT_EQ(r->fitness, 0.0);
+  setup.mutable_task()->set_score_init_phase(true);
+  auto counted = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+  ASSERT_TRUE(counted.ok());
+  EXPECT_GT(counted->fitness, 0.005);  // 7.6 mm to the right
 }
 
 simloid::Setup Randomized(std::vector<std::string> more = {}) {

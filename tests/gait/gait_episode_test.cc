@@ -39,7 +39,7 @@ TEST(GaitEpisode, SteeredForwardGaitSteps) {
   const EpisodeResult r = Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome");
   EXPECT_FALSE(r.aborted) << r.abort_reason;
   // The fitness its header and tests/episode record, bit for bit: tracking changed nothing.
-  EXPECT_EQ(r.fitness, 2.2415923775695488);
+  EXPECT_EQ(r.fitness, 2.252227805052712);
   const gait::GaitFigures& g = r.gait;
   EXPECT_GE(g.left.median_clearance_m, 0.005);
   EXPECT_GE(g.right.median_clearance_m, 0.005);
@@ -52,7 +52,7 @@ TEST(GaitEpisode, SteeredForwardGaitSteps) {
 TEST(GaitEpisode, TurningGaitSpinsWithoutLiftingItsLeftFoot) {
   const EpisodeResult r = Play("cma-turn-sine.pbtxt", "turn-sine.genome");
   EXPECT_FALSE(r.aborted) << r.abort_reason;
-  EXPECT_EQ(r.fitness, 1899.9153999001583);
+  EXPECT_EQ(r.fitness, 1898.8057604445871);
   const gait::GaitFigures& g = r.gait;
   EXPECT_EQ(g.left.touchdowns, 0);
   EXPECT_LT(g.left.median_clearance_m, 0.005);
@@ -66,7 +66,7 @@ TEST(GaitEpisode, TurningGaitSpinsWithoutLiftingItsLeftFoot) {
 TEST(GaitEpisode, The25SecondGaitSkates) {
   const EpisodeResult r =
       Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", {"task.episode_seconds=25"});
-  EXPECT_EQ(r.fitness, 4.7873336813309209);
+  EXPECT_EQ(r.fitness, 4.7915449553301181);
   const gait::GaitFigures& g = r.gait;
   EXPECT_LE(g.touchdowns, 2);
   EXPECT_LT(g.left.median_clearance_m, 0.002);
@@ -141,7 +141,7 @@ TEST(GaitReport, EvalRobustnessAndReplayCarryTheFigures) {
     EXPECT_TRUE(e.contains(key)) << key;
   ASSERT_TRUE(e.contains("gait"));
   ExpectGaitObject(e.at("gait"), "eval");
-  EXPECT_EQ(e.at("fitness").get<double>(), 2.2415923775695488);
+  EXPECT_EQ(e.at("fitness").get<double>(), 2.252227805052712);
   EXPECT_GE(e.at("gait").at("alternation").get<double>(), 0.8);
 
   std::ifstream in(replay);

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "common/setup_loader.h"
+#include "worker/tasks/step_rule.h"
 #include "worker/tasks/task_registry.h"
 
 namespace simloid {
@@ -142,6 +143,41 @@ TEST(TurnTask, TurningEitherWayScoresPositive) {
   EXPECT_NEAR(task->Fitness(At(0.1, 0, 0, 0.2, -0.5)), 0.5 * 180 / kPi, 1e-9);
 }
 
+// task.score_init_phase false (the default): the score counts from BeginScoring (the end of the
+// init phase), while the line and circle keep their t = 0 references.
+TEST(ForwardTask, ScoresFromBeginScoringAlongTheStartLine) {
+  auto task = Make("forward");
+  task->Begin(At(0, 0, 0));
+  // The init blend lurches 0.15 m forward and 0.05 m aside.
+  ASSERT_FALSE(task->Check(At(0, 0.15, 0.05)));
+  task->BeginScoring(At(0, 0.15, 0.05));
+  EXPECT_NEAR(task->Fitness(At(0, 0.15, 0.05)), 0.0, 1e-12);
+  // Walking 0.4 m on from there along the t = 0 line (x) scores 0.4, the lurch not at all.
+  EXPECT_NEAR(task->Fitness(At(2, 0.55, 0.05)), 0.4, 1e-12);
+  // The line is still the one through the t = 0 feet: 0.21 m off it is off_line, although the
+  // robot moved only 0.16 m sideways since scoring began.
+  auto reason = task->Check(At(3, 0.6, 0.21));
+  ASSERT_TRUE(reason);
+  EXPECT_EQ(*reason, "off_line");
+}
+
+TEST(TurnTask, ScoresTheTurnSinceBeginScoring) {
+  auto task = Make("turn");
+  task->Begin(At(0, 0, 0, 0.2, 0));
+  // The init blend yaws the robot -55 degrees.
+  const double init_yaw = -55 * kPi / 180;
+  for (int k = 1; k <= 11; ++k) ASSERT_FALSE(task->Check(At(0, 0, 0, 0.2, init_yaw * k / 11)));
+  task->BeginScoring(At(0, 0, 0, 0.2, init_yaw));
+  EXPECT_NEAR(task->Fitness(At(0, 0, 0, 0.2, init_yaw)), 0.0, 1e-9);
+  // The controller then turns +100 degrees: the score is 100, not |100 - 55| = 45.
+  double yaw = init_yaw;
+  for (int k = 1; k <= 10; ++k) {
+    yaw = init_yaw + 10.0 * k * kPi / 180;
+    ASSERT_FALSE(task->Check(At(k * 0.1, 0, 0, 0.2, yaw)));
+  }
+  EXPECT_NEAR(task->Fitness(At(1, 0, 0, 0.2, yaw)), 100.0, 1e-9);
+}
+
 TEST(TurnTask, AbortsOutsideTheCircleOrOnAFall) {
   auto task = Make("turn");
   task->Begin(At(0, 1, 1));
@@ -157,6 +193,81 @@ TEST(TurnTask, AbortsOutsideTheCircleOrOnAFall) {
   auto fell = falling->Check(At(1, 0, 0, 0.05));
   ASSERT_TRUE(fell);
   EXPECT_EQ(*fell, "fell");
+}
+
+// The stepping rule of the shipped non-thesis setups: 5 mm clearance, 0.5 steps/s, 80 %
+// alternation, 10 % slip.
+StepRule ShippedStepRule() {
+  StepRule r;
+  r.set_min_swing_clearance_m(0.005);
+  r.set_min_steps_per_second(0.5);
+  r.set_min_alternation(0.8);
+  r.set_max_slip_fraction(0.1);
+  return r;
+}
+
+gait::GaitFigures Walk(double clearance_m, double steps_per_second, double alternation,
+                       double slip) {
+  gait::GaitFigures g;
+  for (gait::FootFigures* f : {&g.left, &g.right}) {
+    f->median_clearance_m = clearance_m;
+    f->steps_per_second = steps_per_second;
+    f->slip = slip;
+  }
+  g.alternation = alternation;
+  return g;
+}
+
+TEST(StepRule, OffByDefaultAndForEveryBoundAtZero) {
+  EXPECT_FALSE(StepRuleActive(DefaultSetup().task().step_rule()));
+  EXPECT_FALSE(StepRuleActive(StepRule()));
+  EXPECT_EQ(StepFactor(StepRule(), Walk(0, 0, 0, 1)), 1.0);
+  StepRule one;
+  one.set_max_slip_fraction(0.2);
+  EXPECT_TRUE(StepRuleActive(one));
+}
+
+TEST(StepRule, AWalkThatMeetsEveryBoundKeepsItsScore) {
+  EXPECT_EQ(StepFactor(ShippedStepRule(), Walk(0.011, 1.9, 1.0, 0.1)), 1.0);
+}
+
+TEST(StepRule, EachShortfallKeepsTheShareReached) {
+  const StepRule rule = ShippedStepRule();
+  EXPECT_NEAR(StepFactor(rule, Walk(0.002, 1.9, 1.0, 0.05)), 0.4, 1e-12);   // 2 of 5 mm
+  EXPECT_NEAR(StepFactor(rule, Walk(0.010, 0.25, 1.0, 0.05)), 0.5, 1e-12);  // half the steps
+  EXPECT_NEAR(StepFactor(rule, Walk(0.010, 1.9, 0.6, 0.05)), 0.75, 1e-12);  // 0.6 of 0.8
+  // Slip 55 %: the factor falls linearly from 1 at 10 % to 0 at 100 %.
+  EXPECT_NEAR(StepFactor(rule, Walk(0.010, 1.9, 1.0, 0.55)), 0.5, 1e-12);
+  // Shortfalls multiply.
+  EXPECT_NEAR(StepFactor(rule, Walk(0.0025, 0.25, 1.0, 0.05)), 0.25, 1e-12);
+}
+
+TEST(StepRule, TheWorseFootDecides) {
+  gait::GaitFigures g = Walk(0.010, 1.9, 1.0, 0.05);
+  g.left.median_clearance_m = 0.001;  // the left foot drags
+  EXPECT_NEAR(StepFactor(ShippedStepRule(), g), 0.2, 1e-12);
+  g = Walk(0.010, 1.9, 1.0, 0.05);
+  g.right.slip = 1.0;  // the right foot never lifts
+  EXPECT_EQ(StepFactor(ShippedStepRule(), g), 0.0);
+}
+
+// The exploits measured on the shipped gaits (docs/gait-figures.md): a skate, a shuffle and a
+// spin keep nothing; the steered forward gait keeps most of its distance.
+TEST(StepRule, SkateShuffleAndSpinKeepNothing) {
+  const StepRule rule = ShippedStepRule();
+  gait::GaitFigures skate = Walk(0, 0, 0, 1.0);
+  skate.right.median_clearance_m = 0.0006;
+  skate.right.steps_per_second = 0.04;
+  EXPECT_EQ(StepFactor(rule, skate), 0.0);
+  EXPECT_EQ(StepFactor(rule, Walk(0, 0, 0, 1.0)), 0.0);  // the neural shuffle
+  gait::GaitFigures spin = Walk(0.0009, 0.7, 0.0, 0.89);
+  spin.left = gait::FootFigures{};  // never lifts
+  spin.left.slip = 1.0;
+  EXPECT_EQ(StepFactor(rule, spin), 0.0);
+  gait::GaitFigures steer = Walk(0.0104, 1.9, 1.0, 0.12);
+  steer.left.median_clearance_m = 0.0113;
+  steer.left.slip = 0.10;
+  EXPECT_GT(StepFactor(rule, steer), 0.97);
 }
 
 TEST(TaskRegistry, AbortThresholdsComeFromTheSetup) {

@@ -14,6 +14,7 @@
 #include "worker/episode/episode.h"
 #include "worker/episode/replay.h"
 #include "worker/gait/gait_json.h"
+#include "worker/tasks/step_rule.h"
 
 namespace simloid::cli {
 namespace {
@@ -118,6 +119,7 @@ int RunEval(const EvalOptions& o) {
     v["cost_of_transport"] = result->cost_of_transport;  // null when it did not move
     v["torque_saturation"] = result->torque_saturation;
     v["task_fitness"] = result->task_fitness;
+    v["step_factor"] = result->step_factor;
     // With episodes K > 1: each figure's mean over the K episodes.
     v["gait"] = gait::GaitFiguresJson(result->gait);
     if (!episode_fitness.empty()) {
@@ -144,6 +146,9 @@ int RunEval(const EvalOptions& o) {
                 result->cost_of_transport);
     std::printf("at torque cap  %.1f %% of servo-steps\n", 100 * result->torque_saturation);
     PrintGait(result->gait);
+    if (StepRuleActive(setup->task().step_rule()))
+      std::printf("step rule      kept %.3f of the task's score %.6g\n", result->step_factor,
+                  result->task_fitness);
     for (size_t k = 0; k < episode_fitness.size(); ++k)
       std::printf("episode %-6zu %.17g\n", k, episode_fitness[k]);
     std::printf("wall seconds   %.3f\n", result->wall_seconds);

@@ -17,6 +17,7 @@
 #include "worker/episode/replay.h"
 #include "worker/robot/ax12.h"
 #include "worker/robot/setup_model.h"
+#include "worker/tasks/step_rule.h"
 #include "worker/tasks/task_registry.h"
 
 namespace simloid {
@@ -109,6 +110,10 @@ Result<std::unique_ptr<EpisodeRunner>> EpisodeRunner::Create(
   r->init_offset_ = draw.variation.initial_pose_offset_rad;
   r->init_offset_.resize(n, 0.0);
   r->score_after_init_ = setup.task().score_after_init();
+  r->scoring_ = r->init_steps_ == 0 || setup.task().score_init_phase();
+  const std::string& type = setup.task().type();
+  r->step_rule_active_ = (type == "forward" || type == "sideways" || type == "turn") &&
+                         StepRuleActive(setup.task().step_rule());
   r->energy_penalty_ = setup.task().energy_penalty_per_j();
   r->weight_aborted_by_time_ = setup.task().weight_aborted_by_time();
   for (const auto& link : r->model_->links()) r->weight_n_ += link.mass;
@@ -277,12 +282,18 @@ bool EpisodeRunner::Step() {
   if (score_after_init_ && step_ == init_steps_) task_->Begin(Observe());
   if (!score_after_init_ || step_ > init_steps_) {
     TaskObservation o = Observe();
-    fitness_ = task_->Fitness(o);
+    if (scoring_) fitness_ = task_->Fitness(o);
     if (auto reason = task_->Check(o)) {
       done_ = aborted_ = true;
       abort_reason_ = *reason;
       return false;
     }
+  }
+  // The end of the init phase: the score counts from here (the first rule's Begin above has
+  // just set its references here too, so the call changes nothing there).
+  if (!scoring_ && step_ == init_steps_) {
+    task_->BeginScoring(Observe());
+    scoring_ = true;
   }
   // The clock is read rarely: it only guards against pathological genomes.
   if (wall_limit_seconds_ > 0 && (step_ & 255) == 0 &&
@@ -309,7 +320,15 @@ EpisodeResult EpisodeRunner::result() const {
   r.cost_of_transport = distance >= 1e-3 && weight_n_ > 0
                             ? energy_ / (weight_n_ * distance)
                             : std::numeric_limits<double>::quiet_NaN();
-  r.fitness = energy_penalty_ > 0 ? fitness_ - energy_penalty_ * energy_ : fitness_;
+  r.gait = gait_.Figures();
+  // Only walking scores (task.step_rule): a positive locomotion score keeps the share the
+  // gait figures earn; a score <= 0 is left alone, as by weight_aborted_by_time below.
+  double score = fitness_;
+  if (step_rule_active_ && score > 0) {
+    r.step_factor = StepFactor(setup_.task().step_rule(), r.gait);
+    score *= r.step_factor;
+  }
+  r.fitness = energy_penalty_ > 0 ? score - energy_penalty_ * energy_ : score;
   if (weight_aborted_by_time_ && aborted_ && r.fitness > 0 && total_steps_ > 0) {
     r.fitness *= std::min(1.0, static_cast<double>(step_) / static_cast<double>(total_steps_));
   }
@@ -318,7 +337,6 @@ EpisodeResult EpisodeRunner::result() const {
   r.aborted = aborted_;
   r.abort_reason = abort_reason_;
   r.wall_seconds = Seconds(std::chrono::steady_clock::now() - wall_start_);
-  r.gait = gait_.Figures();
   return r;
 }
 
@@ -432,6 +450,7 @@ Result<GenomeEvaluation> EvaluateGenome(const Setup& setup, std::span<const doub
   std::vector<double> fitness;
   std::vector<gait::GaitFigures> gait;
   EpisodeResult& a = out.aggregate;
+  a.step_factor = 0;  // the episodes' mean
   for (uint32_t k = 0; k < k_total; ++k) {
     auto r = RunEpisode(setup, genome, EvaluationEpisodeSeed(episode_seed, k));
     if (!r) return r.error();
@@ -448,6 +467,7 @@ Result<GenomeEvaluation> EvaluateGenome(const Setup& setup, std::span<const doub
     a.cost_of_transport += r->cost_of_transport / k_total;
     a.torque_saturation += r->torque_saturation / k_total;
     a.task_fitness += r->task_fitness / k_total;
+    a.step_factor += r->step_factor / k_total;
     gait.push_back(r->gait);
     out.episodes.push_back(std::move(*r));
   }

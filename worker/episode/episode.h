@@ -30,7 +30,11 @@ struct EpisodeResult {
   double energy_j = 0;
   double cost_of_transport = 0;
   double torque_saturation = 0;
-  double task_fitness = 0;  // the task's score before task.energy_penalty_per_j
+  // The share of a positive score kept by the stepping rule (task.step_rule; 1 when it is off,
+  // for stand and for scores <= 0), and the task's score before that rule and before
+  // task.energy_penalty_per_j.
+  double step_factor = 1;
+  double task_fitness = 0;
   // Whether the motion was walking (issue 32; docs/gait-figures.md): touchdowns, clearance,
   // slip, alternation, from every physics step. Reading them changes no fitness bit.
   gait::GaitFigures gait;

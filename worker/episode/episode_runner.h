@@ -109,6 +109,10 @@ class EpisodeRunner {
   std::vector<std::vector<double>> in_flight_;
   size_t in_flight_next_ = 0;
   bool score_after_init_ = false;
+  // The score counts from t = 0 (task.score_init_phase, or no init phase); else it is 0 until
+  // the init phase ends and counts from there.
+  bool scoring_ = false;
+  bool step_rule_active_ = false;  // task.step_rule has a bound and the task is locomotion
   // Cost accumulators (EpisodeResult).
   double peak_power_ = 0, energy_ = 0;
   uint64_t saturated_steps_ = 0, servo_steps_ = 0;

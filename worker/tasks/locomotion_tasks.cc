@@ -61,7 +61,8 @@ class LineTask : public FallingTask {
  public:
   LineTask(const TaskParams& params, bool right) : FallingTask(params), right_(right) {}
   double Fitness(const TaskObservation& now) const override {
-    const double along = (Xy(now.feet_midpoint) - Xy(start_.feet_midpoint)).dot(direction_);
+    // Along the t = 0 line, from where scoring began (the end of the init phase by default).
+    const double along = (Xy(now.feet_midpoint) - score_origin_).dot(direction_);
     // Without a penalty the bits are the thesis's fitness, whatever max_off_ holds.
     if (params_.deviation_penalty_per_m() == 0) return along;
     return along - params_.deviation_penalty_per_m() * max_off_;
@@ -70,8 +71,10 @@ class LineTask : public FallingTask {
  private:
   void OnBegin(const TaskObservation& start) override {
     direction_ = Horizontal(right_ ? start.right_axis : start.forward_axis);
+    score_origin_ = Xy(start.feet_midpoint);
     max_off_ = 0;
   }
+  void BeginScoring(const TaskObservation& now) override { score_origin_ = Xy(now.feet_midpoint); }
   std::optional<std::string> OnCheck(const TaskObservation& now) override {
     const Eigen::Vector2d d = Xy(now.hip) - Xy(start_.hip);
     // Perpendicular distance: the 2-D cross product with the unit direction.
@@ -83,6 +86,7 @@ class LineTask : public FallingTask {
 
   bool right_;
   Eigen::Vector2d direction_{1, 0};
+  Eigen::Vector2d score_origin_{0, 0};
   double max_off_ = 0;  // metres, the largest perpendicular distance so far
 };
 
@@ -90,12 +94,17 @@ class TurnTask : public FallingTask {
  public:
   using FallingTask::FallingTask;
   double Fitness(const TaskObservation& now) const override {
-    return std::abs(turned_ + WrapAngle(now.hip_yaw - last_yaw_)) * 180.0 / std::numbers::pi;
+    return std::abs(turned_ + WrapAngle(now.hip_yaw - last_yaw_) - turned_before_scoring_) * 180.0 /
+           std::numbers::pi;
+  }
+  void BeginScoring(const TaskObservation& now) override {
+    turned_before_scoring_ = turned_ + WrapAngle(now.hip_yaw - last_yaw_);
   }
 
  private:
   void OnBegin(const TaskObservation& start) override {
     turned_ = 0;
+    turned_before_scoring_ = 0;
     last_yaw_ = start.hip_yaw;
   }
   // Yaw is unwrapped here, every physics step: the hip turns far less than half a turn per step.
@@ -107,7 +116,8 @@ class TurnTask : public FallingTask {
     return std::nullopt;
   }
 
-  double turned_ = 0;  // radians, signed
+  double turned_ = 0;                 // radians, signed
+  double turned_before_scoring_ = 0;  // radians, signed: the init phase's turn by default
   double last_yaw_ = 0;
 };
 

@@ -22,8 +22,13 @@ struct TaskObservation {
 class Task {
  public:
   virtual ~Task() = default;
-  // Called once when the controller phase begins (after the init phase).
+  // Called once with the references of the fall, line and circle checks: at t = 0, or at the
+  // end of the init phase under task.score_after_init (the first rule).
   virtual void Begin(const TaskObservation& start) = 0;
+  // Called once when the score starts counting, after Begin and at or after its time: the
+  // score is what the robot achieves from `now` on (task.score_init_phase). A task that never
+  // gets the call scores from Begin's references.
+  virtual void BeginScoring(const TaskObservation& now) { (void)now; }
   // Called after every physics step; a value names why the episode ends now
   // ("fell", "off_line", "left_circle").
   virtual std::optional<std::string> Check(const TaskObservation& now) = 0;
