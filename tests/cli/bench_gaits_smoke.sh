@@ -206,19 +206,20 @@ said "--seed 0: its holdout worlds (seed 1) are the setup's own" --db "$db" --ru
   --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --seed 0
 said "'0' is not a positive whole number" --db "$db" --run bench --setup "$src/deploy/setups/a1-sine-n2.pbtxt" --worlds 0
 # --evolve-set shapes the evolution's fitness alone: the run stores the override, its row is
-# labelled with it, and the checks play the setup file without it. A deviation penalty changes
-# every episode's fitness, so a check that kept it would not replay without it.
+# labelled with it, and the checks play the setup file without it. An energy penalty changes
+# every episode's fitness (a deviation penalty does not change an episode that aborts during the
+# init phase, which scores 0), so a check that kept it would not replay without it.
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/shaped" --seeds 1 --workers 1 \
   --setups a1-sine-n2 --algorithms CMA_ES --episode-seconds 1.2 --robust 2 --cma-sigma0 0.01 --cma-lambda 6 \
-  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.deviation_penalty_per_m=50.5 --pick-kinds mean 60 \
+  --validate 2 --trials 2 --progress-seconds 0 --evolve-set task.energy_penalty_per_j=0.5 --pick-kinds mean 60 \
   >"$tmp/shaped.table" 2>"$tmp/shaped.err" || { cat "$tmp/shaped.err" >&2; fail "bench-gaits --evolve-set failed"; }
-shaped_label="CMA_ES/0.01/lambda6/robust2/deviation_penalty_per_m=50.5"
+shaped_label="CMA_ES/0.01/lambda6/robust2/energy_penalty_per_j=0.5"
 awk -v a="$shaped_label" '$1 == "a1-sine-n2" && $2 == a && $3 == 60 { found = 1 } END { exit !found }' \
   "$tmp/shaped.table" || { cat "$tmp/shaped.table" >&2; fail "no row labelled $shaped_label"; }
-grep -q "^(evolved with task.deviation_penalty_per_m=50.5: " "$tmp/shaped.table" || fail "the table does not say what the runs evolved with"
+grep -q "^(evolved with task.energy_penalty_per_j=0.5: " "$tmp/shaped.table" || fail "the table does not say what the runs evolved with"
 shaped_db="$tmp/shaped/a1-sine-n2-CMA_ES-1.db"
 "$build/bin/evo-ctl" --db "$shaped_db" export-setup bench --out "$tmp/export-shaped" >/dev/null
-grep -q "^  deviation_penalty_per_m: 50.5$" "$tmp/export-shaped/setup.pbtxt" || fail "the shaped run's stored setup has no penalty"
+grep -q "^  energy_penalty_per_j: 0.5$" "$tmp/export-shaped/setup.pbtxt" || fail "the shaped run's stored setup has no penalty"
 # --pick-kinds mean: one candidate per generation, a mean (a mixed pick plays two).
 read -r picked_among generations_played < <(python3 -c '
 import re, sys
@@ -238,7 +239,7 @@ suite_q50() {  # SET...: the picked genome's suite median with these overrides
     --suite "$src/deploy/suites/standard.pbtxt" --trials 2 --json | python3 -c 'import json, sys; print(json.load(sys.stdin)["q50"])'
 }
 [ "$(suite_q50)" = "$shaped_q50" ] || fail "the shaped pick's suite check says $shaped_q50, the setup file replays $(suite_q50)"
-[ "$(suite_q50 --set task.deviation_penalty_per_m=50.5)" != "$shaped_q50" ] ||
+[ "$(suite_q50 --set task.energy_penalty_per_j=0.5)" != "$shaped_q50" ] ||
   fail "the penalty does not change the pick's suite median, so the check above proves nothing"
 rc=0
 SIMLOID_BUILD_DIR="$build" "$src/scripts/bench-gaits" --out "$tmp/never" --setups a1-sine-n2 \
