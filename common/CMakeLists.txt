@@ -21,12 +21,13 @@ add_library(simloid_common STATIC
   genome_file.cc
   json_io.cc
   wire.cc
+  xml_error.cc
   ${CMAKE_CURRENT_BINARY_DIR}/default_setup.cc
   ${SIMLOID_BUILD_COMMIT_CC})
 add_dependencies(simloid_common simloid_build_commit)
 target_include_directories(simloid_common PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(simloid_common PUBLIC simloid_proto CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto simloid_warnings)
+  PRIVATE OpenSSL::Crypto tinyxml2::tinyxml2 simloid_warnings)
 target_compile_definitions(simloid_common PRIVATE
   SIMLOID_MODELS_DIR="${CMAKE_SOURCE_DIR}/worker/models")
 add_subdirectory(auth)

@@ -9,6 +9,7 @@
 
 #include "common/setup_files.h"
 #include "common/setup_loader.h"
+#include "common/xml_error.h"
 
 namespace simloid {
 namespace {
@@ -17,15 +18,7 @@ using tinyxml2::XMLElement;
 
 // The full parser's error form, so a URDF refused here reads as it would on a worker.
 Error ErrorAt(const std::string& origin, const XMLElement* e, const std::string& what) {
-  std::ostringstream s;
-  s << origin;
-  if (e) {
-    s << ":" << e->GetLineNum() << ": <" << e->Name();
-    if (const char* n = e->Attribute("name")) s << " name=\"" << n << "\"";
-    s << ">";
-  }
-  s << ": " << what;
-  return MakeError(s.str());
+  return XmlErrorAt(origin, e, what);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -322,16 +323,35 @@ TEST(EpisodeTest, AbortedEpisodesWeightedByTheTimeTheyLasted) {
   EXPECT_EQ(backwards_weighted.fitness, backwards.fitness);
 }
 
+struct ShippedGait {
+  const char* setup;
+  const char* genome;
+  double fitness;
+  std::vector<std::string> overrides = {};
+};
+
+// Plays each gait in the fixed world of its setup (plus `more` overrides) and expects its
+// fitness to the bit, without an abort.
+void ExpectShippedGaitsReplay(std::span<const ShippedGait> gaits,
+                              const std::vector<std::string>& more = {}) {
+  for (const ShippedGait& g : gaits) {
+    std::vector<std::string> overrides = g.overrides;
+    overrides.insert(overrides.end(), more.begin(), more.end());
+    simloid::Setup setup = Load(g.setup, overrides);
+    auto genome =
+        ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
+    ASSERT_TRUE(genome.ok()) << genome.error().message;
+    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->aborted) << g.genome << ": " << r->abort_reason;
+    EXPECT_EQ(r->fitness, g.fitness) << g.genome;
+  }
+}
+
 // The evolved gaits in deploy/gaits/ replay the figures their headers record, to the bit: a
 // change in the physics, the servo model or the controller shows up here, not in a user's lab.
 TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
-  struct Shipped {
-    const char* setup;
-    const char* genome;
-    double fitness;
-    std::vector<std::string> overrides = {};
-  };
-  const Shipped shipped[] = {
+  const ShippedGait shipped[] = {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.14427473318037043},
       {"demo.pbtxt", "forward-sine-n2-demo.genome", 1.4640601478667024},  // score_init_phase
       {"cma-turn-sine.pbtxt", "turn-sine.genome", 1898.8057604445871},
@@ -353,29 +373,14 @@ TEST(EpisodeTest, ShippedEvolvedGaitsReplayTheirHeaders) {
        0.60710425049203531,
        {"task.episode_seconds=10"}},
   };
-  for (const Shipped& g : shipped) {
-    simloid::Setup setup = Load(g.setup, g.overrides);
-    auto genome =
-        ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
-    ASSERT_TRUE(genome.ok()) << genome.error().message;
-    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
-    ASSERT_TRUE(r.ok()) << r.error().message;
-    EXPECT_FALSE(r->aborted) << g.genome << ": " << r->abort_reason;
-    EXPECT_EQ(r->fitness, g.fitness) << g.genome;
-  }
+  ExpectShippedGaitsReplay(shipped);
 }
 
 // The rule before scores began at the end of the init phase: task.score_init_phase true replays
 // every shipped gait's figure from then to the bit (the figures their headers record), and the
 // sideways gait's init-phase lurch is what the default rule takes away.
 TEST(EpisodeTest, ScoreInitPhaseReplaysTheFiguresFromBeforeTheRule) {
-  struct Old {
-    const char* setup;
-    const char* genome;
-    double fitness;
-    std::vector<std::string> overrides = {};
-  };
-  const Old old[] = {
+  const ShippedGait old[] = {
       {"cma-sideways-neural.pbtxt", "sideways-neural.genome", 0.31765720805887648},
       {"cma-turn-sine.pbtxt", "turn-sine.genome", 1899.9153999001583},
       {"a1-sine-n2.pbtxt",
@@ -396,17 +401,7 @@ TEST(EpisodeTest, ScoreInitPhaseReplaysTheFiguresFromBeforeTheRule) {
        0.60735830260586765,
        {"task.episode_seconds=10"}},
   };
-  for (const Old& g : old) {
-    std::vector<std::string> overrides = g.overrides;
-    overrides.push_back("task.score_init_phase=true");
-    simloid::Setup setup = Load(g.setup, overrides);
-    auto genome =
-        ReadGenomeForSetup(setup, std::string(SIMLOID_SOURCE_DIR) + "/deploy/gaits/" + g.genome);
-    ASSERT_TRUE(genome.ok()) << genome.error().message;
-    auto r = RunEpisode(setup, *genome, EpisodeSeed(setup.seed(), false, 0));
-    ASSERT_TRUE(r.ok()) << r.error().message;
-    EXPECT_EQ(r->fitness, g.fitness) << g.genome;
-  }
+  ExpectShippedGaitsReplay(old, {"task.score_init_phase=true"});
   // The lurch: of its 0.318 m the sideways gait made 0.173 m while blending into its start pose.
   simloid::Setup setup = Load("cma-sideways-neural.pbtxt");
   auto genome = ReadGenomeForSetup(

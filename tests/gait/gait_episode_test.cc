@@ -62,7 +62,7 @@ TEST(GaitEpisode, TurningGaitSpinsWithoutLiftingItsLeftFoot) {
 }
 
 // The 25 s gait's 4.79 m are made without a step: both soles stay on the floor and skate
-// (issue 32: nothing but these figures says so).
+// (nothing but these figures says so).
 TEST(GaitEpisode, The25SecondGaitSkates) {
   const EpisodeResult r =
       Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", {"task.episode_seconds=25"});

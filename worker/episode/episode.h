@@ -35,7 +35,7 @@ struct EpisodeResult {
   // task.energy_penalty_per_j.
   double step_factor = 1;
   double task_fitness = 0;
-  // Whether the motion was walking (issue 32; docs/gait-figures.md): touchdowns, clearance,
+  // Whether the motion was walking (docs/gait-figures.md): touchdowns, clearance,
   // slip, alternation, from every physics step. Reading them changes no fitness bit.
   gait::GaitFigures gait;
 };

@@ -179,7 +179,7 @@ void ReplayRecorder::Write(std::ostream& out, const Setup& setup, uint64_t episo
   r["abort_reason"] = result.abort_reason;
   r["wall_seconds"] = result.wall_seconds;
   header["result"] = r;
-  // Added in issue 32 within version 1: readers of older files find no "gait" and go on.
+  // Added within version 1: readers of older files find no "gait" and go on.
   header["gait"] = gait::GaitFiguresJson(result.gait);
   Json units = Json::object();
   units["position"] = kPositionUnit;

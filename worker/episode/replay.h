@@ -9,8 +9,8 @@
 // (each entry is the change from the previous frame; the first is absolute), so a 25 s episode
 // of the 28-link Bioloid is well under 2 MB while the decoder stays a running sum.
 // The header's "gait" holds the episode's gait figures (worker/gait/gait_json.h; absent in
-// files written before issue 32). Series: "t"; "pose"[link][0..6] = x y z qw qx qy qz; "hip"[0..2];
-// "contact"["left"|"right"] (0/1, not delta-coded); "target"/"angle"/"torque"[servo].
+// files written before gait figures existed). Series: "t"; "pose"[link][0..6] = x y z qw qx qy qz;
+// "hip"[0..2]; "contact"["left"|"right"] (0/1, not delta-coded); "target"/"angle"/"torque"[servo].
 //
 // Recording only reads the world: fitness bits are the same with and without a recorder.
 #include <cstdint>

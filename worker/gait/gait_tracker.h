@@ -1,5 +1,5 @@
 #pragma once
-// Gait figures (issue 32): whether an episode's motion is walking. Evolution is rewarded for
+// Gait figures: whether an episode's motion is walking. Evolution is rewarded for
 // distance, and a gait can earn it by skating on soles that never lift, spinning on both soles
 // or lurching while it blends into its start pose; these figures say which it did. The tracker
 // is fed one sample per physics step and keeps no trace: a few counters and two fixed

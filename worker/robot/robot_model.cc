@@ -13,6 +13,8 @@
 #include <tinyxml2.h>
 #include <Eigen/Eigenvalues>
 
+#include "common/xml_error.h"
+
 namespace simloid::sim {
 namespace {
 
@@ -23,15 +25,7 @@ class ErrorSite {
  public:
   explicit ErrorSite(const std::string& origin) : origin_(origin) {}
   Error At(const XMLElement* e, const std::string& what) const {
-    std::ostringstream s;
-    s << origin_;
-    if (e) {
-      s << ":" << e->GetLineNum() << ": <" << e->Name();
-      if (const char* n = e->Attribute("name")) s << " name=\"" << n << "\"";
-      s << ">";
-    }
-    s << ": " << what;
-    return MakeError(s.str());
+    return XmlErrorAt(origin_, e, what);
   }
 
  private:
