@@ -121,6 +121,10 @@ PY
 page=$(dom "$url$best?t=1" 8000)
 grep -q 'data-ready="1"' <<<"$page" || fail "replay page did not start the player: $(grep -o 'id="replay-status"[^<]*' <<<"$page")"
 grep -q 'reproduces it bit for bit' <<<"$page" || fail "replayed fitness differs from the stored one"
+# The gait figures beside the replay: whether the individual steps, and its touchdowns.
+grep -Eq '<th>walking</th><td class="mono">(steps|does not step[^<]*)</td>' <<<"$page" ||
+  fail "replay page: no walking verdict from the gait figures"
+grep -q '<th>touchdowns</th>' <<<"$page" || fail "replay page: no touchdowns row"
 [ "$(grep -o 'class="plot"' <<<"$page" | wc -l)" -ge 20 ] || fail "joint plots missing"
 shot "$url$best?t=0.5" replay-a.png 1280,1000
 shot "$url$best?t=2.5" replay-b.png 1280,1000

@@ -350,11 +350,40 @@
       rows.splice(1, 0, ['stored fitness', stored.textContent, same ? 'the replay reproduces it bit for bit'
           : 'differs from the replay: another build, or nondeterminism']);
     }
+    gaitRows(d.gait).forEach(function (row) { rows.splice(rows.length - 3, 0, row); });
     var t = '<table class="figures">';
     rows.forEach(function (row) {
       t += '<tr><th>' + row[0] + '</th><td class="mono">' + esc(row[1]) + '</td><td class="dim">' + esc(row[2]) + '</td></tr>';
     });
     return t + '</table>';
+  }
+
+  // The gait figures of the replay header (docs/gait-figures.md), and whether they show steps: a
+  // swing clearance of 5 mm on both feet and feet that alternate, the bar the stepping rule's
+  // goal sets. Files written before the figures existed have none.
+  function gaitRows(g) {
+    if (!g || !g.left || !g.right) return [];
+    var L = g.left, Rt = g.right, mm = function (v) { return (1000 * v).toFixed(1); };
+    var pct = function (v) { return Math.round(100 * v) + ' %'; };
+    var why = [];
+    var low = Math.min(L.median_clearance_m, Rt.median_clearance_m);
+    if (L.touchdowns === 0 || Rt.touchdowns === 0) why.push((L.touchdowns === 0 ? 'left' : 'right') + ' foot never lands after a swing');
+    else if (low < 0.005) why.push('swing clearance ' + mm(low) + ' mm < 5 mm');
+    if (g.alternation < 0.8) why.push('alternation ' + g.alternation.toFixed(2) + ' < 0.8');
+    var lift = Math.max(L.max_lift_m, Rt.max_lift_m);
+    var kind = why.length === 0 ? 'steps' : (lift < 0.002 ? 'does not step: the soles never rise 2 mm (skate or shuffle)' : 'does not step');
+    return [
+      ['walking', kind, why.length ? why.join('; ') : 'both feet clear 5 mm and alternate'],
+      ['touchdowns', L.touchdowns + ' / ' + Rt.touchdowns, 'left / right, ' + L.steps_per_second.toFixed(2) + ' / ' +
+          Rt.steps_per_second.toFixed(2) + ' per second; alternation ' + g.alternation.toFixed(2)],
+      ['swing clearance', mm(L.median_clearance_m) + ' / ' + mm(Rt.median_clearance_m) + ' mm',
+          'median above each sole\'s stance height; highest lift ' + mm(L.max_lift_m) + ' / ' + mm(Rt.max_lift_m) + ' mm'],
+      ['slip', pct(L.slip) + ' / ' + pct(Rt.slip), 'share of each foot\'s travel made while in contact; stance yaw ' +
+          Math.round(L.stance_yaw_deg) + ' / ' + Math.round(Rt.stance_yaw_deg) + '°'],
+      ['double support', pct(g.double_support), 'share of the controller phase on both feet'],
+      ['init phase', mm(g.init_displacement_m) + ' mm, ' + g.init_yaw_deg.toFixed(0) + '°',
+          'moved and turned while blending into the start pose']
+    ];
   }
 
   function esc(s) {
