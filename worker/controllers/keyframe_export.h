@@ -2,7 +2,7 @@
 // Motion export for the real robot (§5.2): record a controller's target trajectories at a
 // configurable time resolution, optionally cut one full-step period into a cyclic structure,
 // quantize to AX-12 steps, and write them as a keyframe motion (plays back in the keyframe
-// controller) or as a RoboPlus Motion (.mtn) file (shared/reference/bioloid.md §3).
+// controller) or as a RoboPlus Motion (.mtn) file (docs/reference/bioloid.md §3).
 #include <functional>
 #include <memory>
 #include <optional>

@@ -18,7 +18,7 @@
 namespace simloid::remote {
 namespace {
 
-// AX-12 register figures (shared/reference/bioloid.md §2, AX-12A e-Manual control table).
+// AX-12 register figures (docs/reference/bioloid.md §2, AX-12A e-Manual control table).
 constexpr int kRegisterMax = 1023;
 // Present Speed: about 0.111 rpm a unit, magnitude 0..1023 (bit 10 is the direction, sent here
 // as the sign).

@@ -1,5 +1,5 @@
 #pragma once
-// AX-12 position units (shared/reference/bioloid.md §2, thesis table 3.1): 1024 steps over
+// AX-12 position units (docs/reference/bioloid.md §2, thesis table 3.1): 1024 steps over
 // 300 degrees, 512 = the joint's zero. Shared by the world, the exporters and the tests so a
 // unit means the same everywhere.
 #include <algorithm>

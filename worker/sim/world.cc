@@ -44,7 +44,7 @@ constexpr double kStopMotorFudge = 0.2;
 // row (see ServoControl).
 constexpr double kFrictionEngageLoad = 0.95;
 
-// AX-12 data (shared/reference/bioloid.md §2): stall torque and no-load speed at the supply
+// AX-12 data (docs/reference/bioloid.md §2): stall torque and no-load speed at the supply
 // voltages the manuals rate. 7 V and 10 V: AX-12 manual (2006), 12 kgf·cm, 0.269 s/60° and
 // 16.5 kgf·cm, 0.196 s/60°; 12 V: AX-12A e-Manual, 1.5 N·m, 59 rpm. Linear in between.
 struct Ax12Rating {

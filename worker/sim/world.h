@@ -68,7 +68,7 @@ class World {
   // Max Torque / Torque Limit registers (0..1023) of one servo.
   void SetTorqueRegisters(int servo, int max_torque, int torque_limit);
   // Moving Speed register (0..1023, about 0.111 rpm a unit; 0 = no limit but the motor's own
-  // no-load speed), shared/reference/bioloid.md §2.
+  // no-load speed), docs/reference/bioloid.md §2.
   void SetMovingSpeedRegister(int servo, int units);
 
   // One full step: servo PID -> motor velocity and force, friction, collisions and contacts,
