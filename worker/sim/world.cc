@@ -938,4 +938,11 @@ std::vector<double> World::StateVector() const {
 const std::vector<World::FloorBox>& World::floor_boxes() const { return impl_->floor_boxes; }
 int World::num_contacts() const { return impl_->contacts_this_step; }
 
+void World::AddLinkForce(int link, const Eigen::Vector3d& force, const Eigen::Vector3d& torque) {
+  const int b = impl_->link_body.at(link);
+  if (b < 0) return;
+  dBodyAddForce(impl_->bodies[b], force.x(), force.y(), force.z());
+  dBodyAddTorque(impl_->bodies[b], torque.x(), torque.y(), torque.z());
+}
+
 }  // namespace simloid::sim

@@ -137,6 +137,13 @@ class World {
   // Contact joints created in the last step (robot against floor and obstacles).
   int num_contacts() const;
 
+  // For tests and tools, never the episode: adds a world-frame force and torque on the body that
+  // holds `link` (at that body's centre of mass; a welded link shares its body's) for the next
+  // Step() or StepPhysicsOnly() only, as ODE clears its force accumulators after each step.
+  // Lets the contact tests push a lone box through the same collision callback and surface as
+  // the robot's. Unused, it changes nothing. The world link (no body) is ignored.
+  void AddLinkForce(int link, const Eigen::Vector3d& force, const Eigen::Vector3d& torque);
+
  private:
   World();
   struct Impl;
