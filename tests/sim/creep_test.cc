@@ -282,6 +282,31 @@ TEST_P(WorldContactCreepFoot, LoadedFootUnderOscillatingSubLimitPushHolds) {
   }
 }
 
+// The foot's yaw hold: 0.9 mu N r, r the sole's corner distance (10.1 x 6.1 cm). Its load sits
+// 1 cm behind the sole's centre, so the corners carry unequal shares; about the sole's centre
+// the isotropic limit is still sum(mu N_i r) = mu N r, whatever the shares. Another pivot may
+// need less, but the pyramid's (a + b) / r = 1.37 leaves room for it.
+TEST_P(WorldContactCreepFoot, LoadedFootUnderYawTorqueHolds) {
+  const simloid::Setup setup = WithStep(GetParam());
+  auto robot = LoadRobotModel(kBioloid);
+  ASSERT_TRUE(robot.ok());
+  const double g = setup.simulation().gravity();
+  const double mu = setup.simulation().floor().mu();
+  const double normal = 0.5 * (*robot)->total_mass() * g;
+  auto w = MakeRig(setup, kData + "lone_foot.urdf");
+  ASSERT_TRUE(w);
+  const double foot_weight = w->model().total_mass() * g;
+  const double torque = 0.9 * mu * normal * std::hypot(0.0505, 0.0305);
+  const Motion m = Push(*w, GetParam(), kHoldSeconds, [&](double) {
+    return std::pair{Eigen::Vector3d(0, 0, -(normal - foot_weight)), Eigen::Vector3d(0, 0, torque)};
+  });
+  Report("foot, " + std::to_string(normal) + " N load, yaw 0.9 mu N r = " + std::to_string(torque) +
+             " N m @" + StepName(GetParam()),
+         m);
+  EXPECT_LT(m.max_yaw_deg, 1.0);
+  EXPECT_LT(m.max_shift_mm, 1.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Steps, WorldContactCreepFoot, testing::Values(0.01, 0.02),
                          [](const testing::TestParamInfo<double>& param) {
                            return StepName(param.param);
