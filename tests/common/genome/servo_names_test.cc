@@ -39,6 +39,9 @@ TEST(ServoNames, FullParserOrderOnEveryUrdfInTheTree) {
   const std::vector<std::string> paths = UrdfsInTree();
   // bioloid.urdf, ros_style_robot.urdf, small_robot.urdf and servo_rig.urdf at least.
   ASSERT_GE(paths.size(), 4u);
+  // The contact tests' rigs (a lone box, a lone foot) have no servo; the rest must have some,
+  // so the comparison is not of empty lists.
+  size_t with_servos = 0;
   for (const std::string& path : paths) {
     SCOPED_TRACE(path);
     auto full = sim::LoadRobotModel(path);
@@ -46,8 +49,9 @@ TEST(ServoNames, FullParserOrderOnEveryUrdfInTheTree) {
     auto names = LoadServoNames(path);
     ASSERT_TRUE(names.ok()) << names.error().message;
     EXPECT_EQ(*names, FullParserServos(full));
-    EXPECT_FALSE(names->empty());
+    if (!names->empty()) ++with_servos;
   }
+  EXPECT_GE(with_servos, 4u);
 }
 
 TEST(ServoNames, BioloidHasNineteenServosInAx12IdOrder) {
