@@ -3,7 +3,7 @@ add_test(NAME architecture.includes
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
 # The check must be able to fail: forbidden/ holds files breaking the rules in known ways.
 add_test(NAME architecture.includes_self_test
-  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/forbidden -DEXPECT=10
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/forbidden -DEXPECT=12
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
 # The same layering at the link: the master's programs carry no ODE, robot model or
 # controllers (genome layouts come from common/genome).

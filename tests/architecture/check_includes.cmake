@@ -57,6 +57,8 @@ forbid(FILES "^worker/(robot|controllers|tasks)/" INCLUDES "^worker/(sim|episode
        WHY "robot, controllers and tasks stay ODE-free: they are tested and reused without a world")
 forbid(FILES "^worker/gait/" INCLUDES "^(worker/|proto/|master/|ode/|zmq|sqlite3|httplib)" UNLESS "^worker/gait/"
        WHY "the gait figures are pure: samples in, figures out (the episode feeds them from the world)")
+forbid(FILES "^worker/dynamixel/" INCLUDES "^(worker/|proto/|master/|ode/|zmq|sqlite3|httplib)" UNLESS "^worker/dynamixel/"
+       WHY "the Dynamixel bus and emulator are bytes and a serial port: no physics, network or other worker code")
 forbid(FILES "^worker/(robot|sim|controllers|tasks|episode)/" INCLUDES "^(zmq|worker/net/)"
        WHY "the episode side knows nothing of the network")
 forbid(FILES "^worker/remote/" INCLUDES "^(zmq|worker/net/)"
