@@ -8,3 +8,11 @@ simloid_add_test(dynamixel_emulator_test
 simloid_add_test(dynamixel_bus_test
   SOURCES bus_test.cc
   LIBS simloid_dynamixel)
+
+# evo-worker ax12-bus --pty, run as a process.
+simloid_add_test(dynamixel_ax12_bus_cli_test
+  SOURCES ax12_bus_cli_test.cc
+  LIBS simloid_dynamixel)
+target_compile_definitions(dynamixel_ax12_bus_cli_test PRIVATE
+  EVO_WORKER_PATH="$<TARGET_FILE:evo-worker>")
+add_dependencies(dynamixel_ax12_bus_cli_test evo-worker)

@@ -3,6 +3,7 @@
 # that includes CLI11 (commands.h says why).
 add_executable(evo-worker
   main.cc
+  ax12_bus_cmd.cc
   bench_cmd.cc
   controller_cmd.cc
   eval_cmd.cc
@@ -15,5 +16,5 @@ add_executable(evo-worker
   view_cmd.cc
   worker_mode.cc
   worker_mode_cmd.cc)
-target_link_libraries(evo-worker PRIVATE simloid_episode simloid_gait simloid_worker_net simloid_remote simloid_controllers
+target_link_libraries(evo-worker PRIVATE simloid_episode simloid_gait simloid_worker_net simloid_remote simloid_dynamixel simloid_controllers
   simloid_robot simloid_viewer simloid_common simloid_auth CLI11::CLI11 spdlog::spdlog simloid_warnings)

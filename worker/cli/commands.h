@@ -1,7 +1,7 @@
 #pragma once
 // evo-worker is one binary with subcommands (robot, eval, bench, genome, controller,
-// export-keyframes, robustness, serve, view) and a worker mode (--master). Each command lives in
-// its own file as an options struct and a Run function; main.cc declares every command's
+// export-keyframes, robustness, serve, view, ax12-bus) and a worker mode (--master). Each command
+// lives in its own file as an options struct and a Run function; main.cc declares every command's
 // options to CLI11. That split is for the build: CLI11 (Debian's 2.1, header only) costs each
 // file that includes it about 10 s of compiler time, so one file of evo-worker includes it
 // instead of twelve. A new command adds its struct and Run here, its file, and its options in
@@ -85,6 +85,13 @@ struct RobustnessOptions {
   bool json = false;
 };
 int RunRobustness(const RobustnessOptions& o);
+
+// AX-12 ids 1..servos, emulated (worker/dynamixel/emulator.h) until SIGINT or SIGTERM.
+struct Ax12BusOptions {
+  bool pty = false;
+  int servos = 19;
+};
+int RunAx12Bus(const Ax12BusOptions& o);
 
 struct ServeOptions {
   SetupCli setup;

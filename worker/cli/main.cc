@@ -131,6 +131,17 @@ void AddServeCommand(CLI::App& app, std::function<int()>& action) {
   cmd->callback([opts, &action] { action = [opts] { return RunServe(*opts); }; });
 }
 
+void AddAx12BusCommand(CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<Ax12BusOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "ax12-bus", "emulate a chain of AX-12 servos on a pseudo-terminal; prints its path");
+  cmd->add_flag("--pty", opts->pty, "serve on a new pseudo-terminal (the only front there is)");
+  cmd->add_option("--servos", opts->servos, "servos with ids 1..N")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 253));
+  cmd->callback([opts, &action] { action = [opts] { return RunAx12Bus(*opts); }; });
+}
+
 void AddViewCommand(CLI::App& app, std::function<int()>& action) {
   auto opts = std::make_shared<ViewOptions>();
   CLI::App* cmd = app.add_subcommand("view", "run one episode and write it as an HTML replay page");
@@ -175,6 +186,7 @@ void AddWorkerModeOptions(CLI::App& app, std::function<int()>& action) {
 }  // namespace
 
 void AddCommands(CLI::App& app, std::function<int()>& action) {
+  AddAx12BusCommand(app, action);
   AddBenchCommand(app, action);
   AddControllerCommand(app, action);
   AddEvalCommand(app, action);
