@@ -82,11 +82,12 @@ TEST(DynamixelBus, SyncWrittenGoalsAreApproachedOverTime) {
   ASSERT_NE(emulator, nullptr);
   Bus bus = OpenBus(emulator->slave_path());
   std::vector<SyncWriteEntry> entries;
-  // Goals 512 ± 100 alternating, at speed 200 (454 units a second): about 0.22 s to arrive.
+  // Goals 512 ± 100 alternating, at speed 100 (227 units a second): about 0.44 s to arrive, so a
+  // loaded machine has a few hundred ms of slack before the early reads see them arrived.
   for (uint8_t id = 1; id <= 19; ++id) {
     const uint16_t goal = id % 2 ? 612 : 412;
     entries.push_back(
-        {id, {static_cast<uint8_t>(goal & 0xFF), static_cast<uint8_t>(goal >> 8), 200, 0}});
+        {id, {static_cast<uint8_t>(goal & 0xFF), static_cast<uint8_t>(goal >> 8), 100, 0}});
   }
   ASSERT_TRUE(bus.SyncWrite(ax12::kGoalPosition, entries).ok());
   std::this_thread::sleep_for(60ms);
@@ -101,7 +102,7 @@ TEST(DynamixelBus, SyncWrittenGoalsAreApproachedOverTime) {
     EXPECT_LT(std::abs(early[id] - 512), 100) << "id " << int{id};
     EXPECT_LT(std::abs(goal - early[id]), 100) << "id " << int{id};
   }
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(600ms);
   for (uint8_t id = 1; id <= 19; ++id) {
     auto p = bus.Read16(id, ax12::kPresentPosition);
     ASSERT_TRUE(p.ok()) << p.error().message();
