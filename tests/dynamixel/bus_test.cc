@@ -113,6 +113,20 @@ TEST(DynamixelBus, SyncWrittenGoalsAreApproachedOverTime) {
   }
 }
 
+TEST(DynamixelBus, OpensANonStandardRateThroughBother) {
+  auto emulator = StartEmulator();
+  ASSERT_NE(emulator, nullptr);
+  BusOptions options;
+  options.baud = 250'000;  // AX-12 Baud Rate 7; glibc has no B250000
+  Bus bus = OpenBus(emulator->slave_path(), options);
+  EXPECT_EQ(bus.actual_baud(), 250'000);
+  EXPECT_TRUE(bus.Ping(1).ok());
+  options.baud = 2'000'000;
+  auto too_fast = Bus::Open(emulator->slave_path(), options);
+  ASSERT_FALSE(too_fast.ok());
+  EXPECT_EQ(too_fast.error().code, BusErrorCode::kBadArgument);
+}
+
 TEST(DynamixelBus, TimesOutOnAPtyNobodyAnswers) {
   const int master = posix_openpt(O_RDWR | O_NOCTTY);
   ASSERT_GE(master, 0);
