@@ -111,7 +111,8 @@ uint8_t Servo::Write(uint8_t address, std::span<const uint8_t> bytes) {
   if (next[kLock] > 1) next[kLock] = 1;  // once set, only a power cycle clears it
   if (table_[kLock] == 1) next[kLock] = 1;
   table_ = next;
-  // A goal is a request to move: the AX-12 switches its torque on for it.
+  // AX-12s switch their torque on when a goal is written (as users report it; the e-Manual does
+  // not say), so a goal written alone moves the emulated servo as it would the real one.
   if (goal_written) table_[kTorqueEnable] = 1;
   return 0;
 }
