@@ -58,7 +58,7 @@ class [[nodiscard]] BusResult {
  private:
   std::variant<T, BusError> data_;
 };
-struct Done {};
+struct Done {};  // what a call that returns nothing but success returns
 
 struct BusOptions {
   int baud = 1'000'000;
@@ -83,7 +83,7 @@ class Bus {
   int actual_baud() const { return actual_baud_; }
 
   BusResult<Done> Ping(uint8_t id);
-  // REQUIRES 1 <= count; returns exactly `count` bytes.
+  // Exactly `count` bytes (count 0 is a bad argument).
   BusResult<std::vector<uint8_t>> Read(uint8_t id, uint8_t address, uint8_t count);
   BusResult<uint16_t> Read16(uint8_t id, uint8_t address);  // little endian, as the AX-12
   BusResult<Done> Write(uint8_t id, uint8_t address, std::span<const uint8_t> bytes);
