@@ -82,15 +82,16 @@ TEST(DynamixelBus, SyncWrittenGoalsAreApproachedOverTime) {
   ASSERT_NE(emulator, nullptr);
   Bus bus = OpenBus(emulator->slave_path());
   std::vector<SyncWriteEntry> entries;
-  // Goals 512 ± 100 alternating, at speed 100 (227 units a second): about 0.44 s to arrive, so a
-  // loaded machine has a few hundred ms of slack before the early reads see them arrived.
+  // Goals 512 ± 100 alternating, at speed 50 (about 113 units a second): about 0.88 s to arrive,
+  // so a loaded machine (CI runs two tests at a time) has 0.7 s of slack before the early reads
+  // see them arrived.
   for (uint8_t id = 1; id <= 19; ++id) {
     const uint16_t goal = id % 2 ? 612 : 412;
     entries.push_back(
-        {id, {static_cast<uint8_t>(goal & 0xFF), static_cast<uint8_t>(goal >> 8), 100, 0}});
+        {id, {static_cast<uint8_t>(goal & 0xFF), static_cast<uint8_t>(goal >> 8), 50, 0}});
   }
   ASSERT_TRUE(bus.SyncWrite(ax12::kGoalPosition, entries).ok());
-  std::this_thread::sleep_for(60ms);
+  std::this_thread::sleep_for(150ms);
   std::vector<int> early(20);
   for (uint8_t id = 1; id <= 19; ++id) {
     auto p = bus.Read16(id, ax12::kPresentPosition);
@@ -102,7 +103,7 @@ TEST(DynamixelBus, SyncWrittenGoalsAreApproachedOverTime) {
     EXPECT_LT(std::abs(early[id] - 512), 100) << "id " << int{id};
     EXPECT_LT(std::abs(goal - early[id]), 100) << "id " << int{id};
   }
-  std::this_thread::sleep_for(600ms);
+  std::this_thread::sleep_for(1000ms);
   for (uint8_t id = 1; id <= 19; ++id) {
     auto p = bus.Read16(id, ax12::kPresentPosition);
     ASSERT_TRUE(p.ok()) << p.error().message();
