@@ -744,6 +744,20 @@ std::vector<std::string> SetupAdvisories(const Setup& setup) {
                      "1.72 m (a1-sine-n2, 3,000 evaluations, README benchmark); every shipped "
                      "sine setup uses 0.004 to 0.01");
   }
+  // A thesis setup switched to CMA-ES (--set evolution.algorithm=CMA_ES) keeps the thesis's
+  // generation limit, sized for the GA: a1-sine-n2's 55,066 generations of lambda 15 are about
+  // 826,000 evaluations, some 33 hours on a 2-core machine, and nothing else would say so.
+  constexpr uint32_t kGenerationsWorthAWord = 1000;
+  if (e.algorithm() == Evolution::CMA_ES && e.cma_es().max_evaluations() == 0 &&
+      !e.has_target_fitness() && e.max_generations() >= kGenerationsWorthAWord) {
+    advice.push_back(
+        "evolution.cma_es.max_evaluations is not set, so this CMA-ES run stops only "
+        "at evolution.max_generations " +
+        std::to_string(e.max_generations()) +
+        " (lambda samples each: about 826,000 evaluations for a1-sine-n2's 51 "
+        "genes) or when its own stop rules end it; set "
+        "evolution.cma_es.max_evaluations for a budget");
+  }
   return advice;
 }
 

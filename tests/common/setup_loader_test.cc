@@ -290,6 +290,31 @@ TEST_F(SetupLoaderTest, AdvisesAgainstAWideSigma0OnTheSineController) {
   EXPECT_TRUE(SetupAdvisories(DefaultSetup()).empty());
 }
 
+// A thesis setup switched to CMA-ES keeps the GA's generation limit (a1-sine-n2: 55,066): the
+// master says the run has no evaluation budget; a budget, a target or a short limit silences it.
+TEST_F(SetupLoaderTest, AdvisesABudgetWhenCmaEsInheritsAThesisGenerationLimit) {
+  const std::string a1 = std::string(SIMLOID_SOURCE_DIR) + "/deploy/setups/a1-sine-n2.pbtxt";
+  auto Advice = [&](std::vector<std::string> overrides) {
+    overrides.insert(overrides.begin(), "evolution.algorithm=CMA_ES");
+    overrides.push_back("evolution.cma_es.sigma0=0.01");  // no sigma0 advice in the way
+    auto s = LoadSetup({a1, overrides});
+    EXPECT_TRUE(s.ok()) << s.error().message;
+    return s.ok() ? SetupAdvisories(*s) : std::vector<std::string>{};
+  };
+  const auto unbounded = Advice({});
+  ASSERT_EQ(unbounded.size(), 1u);
+  EXPECT_NE(unbounded[0].find("stops only at evolution.max_generations 55066"), std::string::npos)
+      << unbounded[0];
+  EXPECT_TRUE(Advice({"evolution.cma_es.max_evaluations=5000"}).empty());
+  EXPECT_TRUE(Advice({"evolution.max_generations=100"}).empty());
+  EXPECT_TRUE(
+      Advice({"evolution.has_target_fitness=true", "evolution.target_fitness=3.18"}).empty());
+  // The GA is what the limit was sized for.
+  auto ga = LoadSetup({a1, {}});
+  ASSERT_TRUE(ga.ok()) << ga.error().message;
+  EXPECT_TRUE(SetupAdvisories(*ga).empty());
+}
+
 // A run page lists only what the run's algorithm reads: no population of 50 on a CMA-ES run,
 // no cma_es block on a GA run.
 TEST_F(SetupLoaderTest, EvolutionInForceListsOnlyTheAlgorithmsFields) {
