@@ -61,6 +61,30 @@ TEST(GaitEpisode, TurningGaitSpinsWithoutLiftingItsLeftFoot) {
   EXPECT_GT(g.left.stance_yaw_deg, 360);
 }
 
+// task.step_rule in the episode: the skate keeps nothing of its distance, the steered walk
+// nearly all, and the score is the task's times the factor the figures earn.
+TEST(GaitEpisode, StepRuleScalesTheScoreByTheGaitsFigures) {
+  const std::vector<std::string> rule = {
+      "task.step_rule.min_swing_clearance_m=0.005", "task.step_rule.min_steps_per_second=0.5",
+      "task.step_rule.min_alternation=0.8", "task.step_rule.max_slip_fraction=0.1"};
+  std::vector<std::string> skate_sets = rule;
+  skate_sets.push_back("task.episode_seconds=25");
+  const EpisodeResult skate =
+      Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer-25s.genome", skate_sets);
+  EXPECT_EQ(skate.task_fitness, 4.7915449553301181);  // the distance, untouched
+  EXPECT_EQ(skate.step_factor, 0.0);
+  EXPECT_EQ(skate.fitness, 0.0);
+  const EpisodeResult walk = Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome", rule);
+  EXPECT_EQ(walk.task_fitness, 2.252227805052712);
+  EXPECT_GT(walk.step_factor, 0.9);
+  EXPECT_LT(walk.step_factor, 1.0);  // it slips 12 % on the right, above the 10 % bound
+  EXPECT_EQ(walk.fitness, walk.task_fitness * walk.step_factor);
+  // Off (the default): the factor is 1 and the score the task's.
+  const EpisodeResult off = Play("steer-sine-n2.pbtxt", "forward-sine-n2-steer.genome");
+  EXPECT_EQ(off.step_factor, 1.0);
+  EXPECT_EQ(off.fitness, off.task_fitness);
+}
+
 // The 25 s gait's 4.79 m are made without a step: both soles stay on the floor and skate
 // (nothing but these figures says so).
 TEST(GaitEpisode, The25SecondGaitSkates) {
