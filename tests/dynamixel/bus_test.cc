@@ -128,13 +128,27 @@ TEST(DynamixelBus, OpensANonStandardRateThroughBother) {
   EXPECT_EQ(too_fast.error().code, BusErrorCode::kBadArgument);
 }
 
-TEST(DynamixelBus, TimesOutOnAPtyNobodyAnswers) {
-  const int master = posix_openpt(O_RDWR | O_NOCTTY);
-  ASSERT_GE(master, 0);
-  ASSERT_EQ(grantpt(master), 0);
-  ASSERT_EQ(unlockpt(master), 0);
+// A pty with no emulator behind it: the test itself plays (or withholds) the servo.
+int OpenPtyMaster() {
+  const int fd = posix_openpt(O_RDWR | O_NOCTTY);
+  if (fd < 0) return -1;
+  if (grantpt(fd) != 0 || unlockpt(fd) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+std::string PtySlavePath(int master) {
   char name[256];
-  ASSERT_EQ(ptsname_r(master, name, sizeof name), 0);
+  return ptsname_r(master, name, sizeof name) == 0 ? std::string(name) : std::string();
+}
+
+TEST(DynamixelBus, TimesOutOnAPtyNobodyAnswers) {
+  const int master = OpenPtyMaster();
+  ASSERT_GE(master, 0);
+  const std::string name = PtySlavePath(master);
+  ASSERT_FALSE(name.empty());
   BusOptions options;
   options.reply_timeout = 100ms;
   {
@@ -158,12 +172,10 @@ TEST(DynamixelBus, TimesOutOnAPtyNobodyAnswers) {
 }
 
 TEST(DynamixelBus, ACorruptOrHalfReplyIsNamed) {
-  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  const int master = OpenPtyMaster();
   ASSERT_GE(master, 0);
-  ASSERT_EQ(grantpt(master), 0);
-  ASSERT_EQ(unlockpt(master), 0);
-  char name[256];
-  ASSERT_EQ(ptsname_r(master, name, sizeof name), 0);
+  const std::string name = PtySlavePath(master);
+  ASSERT_FALSE(name.empty());
   BusOptions options;
   options.reply_timeout = 100ms;
   Bus bus = OpenBus(name, options);
